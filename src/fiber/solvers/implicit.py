@@ -62,7 +62,7 @@ class ImplicitIntegrator(Integrator):
 
     name = "default"
 
-    def __init__(self, mesh, atol_um: float = 5e-5, h0_s: float = 2e-5, h_max_s: float = 0.05,
+    def __init__(self, mesh, atol_um: float = 2e-5, h0_s: float = 2e-5, h_max_s: float = 0.05,
                  newton_tol_um: float = 1e-8, max_newton: int = 12):
         super().__init__(mesh)
         self.atol = atol_um
