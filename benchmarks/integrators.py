@@ -61,7 +61,7 @@ def main() -> None:
 
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(report, indent=2))
-    print(f"\n| condition | default [s] | paper [s] | speed-up | stress diff [%] | stagger diff [%] |")
+    print("\n| condition | default [s] | paper [s] | speed-up | stress diff [%] | stagger diff [%] |")
     print("|---|---|---|---|---|---|")
     for r in report:
         print(f"| {r['condition']} | {r['default_wall_s']:.3f} | {r.get('paper_wall_s', float('nan')):.1f} | "

@@ -16,9 +16,9 @@ def test_defaults_are_table1():
     assert len(meyer2010.TABLE1) == 19  # 17 rows; the two LT widths take two fields each
 
 
-def test_derived_units():
-    d = fiber.Params().derived()
-    area = math.pi * 0.3 ** 2  # um^2
+@pytest.mark.parametrize("section, area", [("slice", 0.6 * 0.6), ("circle", math.pi * 0.3 ** 2)])
+def test_derived_units(section, area):
+    d = fiber.Params(myofibril_section=section).derived()  # area in um^2 (M-17)
     assert d.area_myofibril_um2 == pytest.approx(area)
     assert d.p0_nN == pytest.approx(368.0 * area)  # 1 kPa = 1 nN/um^2
     assert d.vmax_um_per_s == pytest.approx(4.0 * 2.2)
@@ -34,6 +34,8 @@ def test_derived_units():
     ("n_myofibrils", 1, "n_myofibrils"),
     ("lambda_variation", 1.5, "lambda_variation"),
     ("ecm_attachment", "glue", "ecm_attachment"),
+    ("myofibril_section", "square", "myofibril_section"),
+    ("ecm_sl_max_um", 2.0, "ecm_sl_max_um"),
     ("no_such_parameter", 1.0, "unknown field"),
 ])
 def test_bad_values_name_the_field(field, value, needle):

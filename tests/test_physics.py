@@ -1,5 +1,7 @@
 """Invariants of the noninertial mesh and the paper's qualitative findings on small meshes."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -100,9 +102,21 @@ def test_linear_ecm_is_stress_free_at_rest_and_hookean():
     d = params.derived()
     expected = d.k_ecm_linear_nN_per_um * 0.1 * mesh.lin_rest[0]
     assert np.allclose(t[0], expected)
-    # 743 kPa at SL_max on the ECM area
-    assert d.k_ecm_linear_nN_per_um * (5.0 - 2.2) == pytest.approx(743 * 0.1 * 0.6)
+    # 743 kPa at SL_max on the ECM area, as the documented ECM law says
+    sl_max = params.ecm_sl_max_um
+    assert d.k_ecm_linear_nN_per_um * (sl_max - 2.2) == pytest.approx(743 * 0.1 * 0.6)
+    law = fiber.constitutive.ecm_stress_curve(np.array([2.2, sl_max]), params)
+    assert law == pytest.approx([0.0, 743.0])
+    assert expected / d.area_ecm_um2 == pytest.approx(
+        fiber.constitutive.ecm_stress_curve(1.1 * mesh.lin_rest[0], params)
+        - fiber.constitutive.ecm_stress_curve(mesh.lin_rest[0], params))
     solver = make_integrator("default", mesh)
     solver.start_phase(0.0, x, lce, grips, (0.0, 0.0), None)
     solver.advance_to(0.05)
     assert np.abs(solver.x - x).max() < 1e-9
+
+
+def test_exponential_ecm_law_passes_through_its_anchor():
+    p = fiber.Params(ecm_model="exponential", ecm_sl_max_um=5.0, ecm_lambda_um=0.5)
+    s = fiber.constitutive.ecm_stress_curve(np.array([5.0, 4.5]), p)
+    assert s == pytest.approx([743.0, 743.0 * math.exp(-1.0)])

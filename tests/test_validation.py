@@ -4,6 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+import fiber
 from fiber import validation
 from fiber.study import RunSpec, run_many
 
@@ -54,3 +55,15 @@ def test_ends_and_middle():
     assert validation._ends_and_middle(hump, "mean_x")[0]
     edge = pd.DataFrame({"zdisk": z, "mean_x": np.r_[0.0, 1.0, np.full(8, 0.2), 0.0]})
     assert not validation._ends_and_middle(edge, "mean_x")[0]
+
+
+def test_parameter_table_flags_values_outside_their_plausible_range(tables):
+    report = validation.findings(tables)
+    default = validation.parameter_choices(fiber.Params())
+    assert default["within"].all()  # the shipped set stays inside every range
+    soft = validation.parameter_choices(fiber.Params(ecm_model="exponential", ecm_sl_max_um=5.0))
+    ecm = soft.set_index("quantity").filter(like="ECM", axis=0)
+    assert not ecm["within"].any() and ecm["value"].iloc[0] < 1.0
+    text = validation.to_markdown(report, params=fiber.Params(ecm_model="exponential", ecm_sl_max_um=5.0))
+    assert "## Parameter set" in text and "NO: outside the plausible range" in text
+    assert "outside" not in validation.to_markdown(report, params=fiber.Params())

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import argparse
 import itertools
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -27,23 +27,29 @@ class OpenConstant:
     values: tuple[float | str, ...]
     label: str
     basis: str  # why this range (docs/model.md entry and source)
+    axis: Callable[[float], float] | None = None  # plotted quantity (e.g. the modulus a value implies)
+    log: bool = False  # log-scaled x axis
 
 
-# Plausible ranges (docs/model.md M-n; sources there).
+def ecm_modulus_MPa(sl_max_um: float, stress_kPa: float = 743.0, reference_um: float = 2.2) -> float:
+    """Modulus of the Hookean ECM that carries ``stress_kPa`` at ``sl_max_um`` (M-7)."""
+    return stress_kPa * reference_um / (sl_max_um - reference_um) * 1e-3
+
+
+# Plausible ranges (docs/model.md M-n; sources there), around the default set.
 OPEN_CONSTANTS: tuple[OpenConstant, ...] = (
-    OpenConstant("ecm_sl_max_um", (3.9, 4.5, 5.0, 5.5), "ECM SL$_{max}$ [um]",
-                 "M-7: end of the LT base (3.9) to beyond the stretch (5.5)"),
-    OpenConstant("ecm_depth_um", (0.6, 2.0, 6.0), "ECM depth [um]",
-                 "M-8: one myofibril deep (0.6) to the fiber perimeter share of a 10-myofibril bundle (~6)"),
-    OpenConstant("ecm_lambda_um", (0.25, 0.5, 1.0), "ECM $\\lambda$ [um]", "M-7: ECM curve shape"),
-    OpenConstant("ecm_model", ("exponential", "linear"), "ECM law", "M-7: Eq 3 form or Hookean"),
+    OpenConstant("ecm_sl_max_um", (2.3, 2.45, 2.7, 3.0, 3.9, 5.0), "ECM modulus [MPa] (Hookean)",
+                 "M-7: 743 kPa reached at SL_max, i.e. E = 16-0.6 MPa; literature 1-20 MPa",
+                 axis=ecm_modulus_MPa, log=True),
+    OpenConstant("ecm_model", ("exponential", "linear"), "ECM law (743 kPa at 2.45 um)", "M-7"),
+    OpenConstant("myofibril_section", ("circle", "slice"), "myofibril section", "M-17"),
     OpenConstant("se_extension_at_p0_um", (0.005, 0.01, 0.02, 0.05), "SE extension at P0 [um]",
                  "M-4: cross-bridge only (5 nm) to a Hill-type lumped SE (2 % SL)"),
-    OpenConstant("tendon_length_um", (2.0, 10.0, 100.0), "tendon length [um]", "M-9"),
+    OpenConstant("tendon_length_um", (2.0, 10.0, 30.0, 100.0), "tendon length [um]", "M-9", log=True),
     OpenConstant("desmin_modulus_MPa", (3.7, 10.0, 15.0), "desmin modulus [MPa]",
                  "Table 1 (3.7) to Kreplak et al. 2008 (10-15)"),
     OpenConstant("desmin_filament_diameter_nm", (8.0, 10.0, 12.0), "desmin diameter [nm]", "M-10"),
-    OpenConstant("passive_stress_at_m_kPa", (370.0, 740.0, 1480.0), "passive scale p [kPa]", "M-5: 0.5x-2x"),
+    OpenConstant("passive_stress_at_m_kPa", (370.0, 740.0, 1480.0), "passive scale p [kPa]", "M-5: 1x-4x"),
     OpenConstant("fv_lengthening_max", (1.5, 1.8), "eccentric max [P0]", "M-2: 1.5-1.8 P0"),
 )
 
@@ -117,9 +123,12 @@ def plot(summary: pd.DataFrame, path: Path, constants: Sequence[OpenConstant] = 
     for ax, c in zip(axes.flat, constants):
         col = f"set_{c.field}"
         part = summary[summary[col].notna()].sort_values(col) if col in summary else summary.iloc[0:0]
+        x = part[col].map(c.axis) if c.axis else part[col]
         for force, style in (("myofibril", "o-"), ("total", "s--")):
-            ax.errorbar(part[col], part[f"deficit_{force}_percent"], yerr=part[f"deficit_{force}_sd"],
+            ax.errorbar(x, part[f"deficit_{force}_percent"], yerr=part[f"deficit_{force}_sd"],
                         fmt=style, ms=4, capsize=2, label=f"{force} force")
+        if c.log:
+            ax.set_xscale("log")
         ax.axhspan(10, 30, color="0.9", zorder=0)
         ax.set_xlabel(c.label)
         ax.set_ylabel("null deficit [%]")

@@ -56,6 +56,21 @@ def passive_tension(length_um, p_nN, m_um, lam_um):
     return pt, pt / lam_um
 
 
+def ecm_stress_curve(sl_um, params) -> np.ndarray:
+    """Nominal ECM element stress [kPa] at element length(s) ``sl_um`` (docs/model.md M-7).
+
+    ``"linear"``: Hookean, zero at the reference length (the fiber's initial SL) and
+    ``ecm_stress_at_slmax_kPa`` at ``ecm_sl_max_um``; ``"exponential"``: the Eq 3 form through
+    the same point with length constant ``ecm_lambda_um``. The mesh uses exactly these laws
+    (each element stress-free, or at the row's tension, at its own Eq 8 length).
+    """
+    sl = np.asarray(sl_um, float)
+    s_max, sl_max = params.ecm_stress_at_slmax_kPa, params.ecm_sl_max_um
+    if params.ecm_model == "linear":
+        return s_max * (sl - params.reference_sl_um) / (sl_max - params.reference_sl_um)
+    return s_max * np.exp((sl - sl_max) / params.ecm_lambda_um)
+
+
 @njit(**_JIT)
 def desmin_extension(x_um, rest_um):
     """Eq 1: longitudinal component f(x) = x (1 - L / sqrt(L^2 + x^2)) and df/dx."""

@@ -36,7 +36,7 @@ FIG2_FIELDS = (
     "passive_lambda_um", "passive_stress_at_m_kPa", "lt_zero_short_um", "lt_knee_um",
     "lt_knee_force", "lt_plateau_start_um", "lt_plateau_end_um", "lt_zero_long_um",
     "ecm_stress_at_slmax_kPa", "ecm_sl_max_um", "ecm_lambda_um", "endomysium_thickness_um",
-    "ecm_depth_um",
+    "mesh_depth_um", "ecm_model", "reference_sl_um", "myofibril_section",
 )
 PLACEMENT_LABELS = {"random": "Random", "ecm": "Near ECM", "central": "Away from ECM"}
 
@@ -90,8 +90,9 @@ def fig2(model: dict | Params | None = None, style: dict | None = None):
     d = p.derived()
     sl = np.linspace(1.0, max(5.0, p.ecm_sl_max_um), 801)
     myo = constitutive.passive_tension(sl, d.p_myofibril_nN, p.passive_m_um, p.passive_lambda_um)[0]
-    ecm = constitutive.passive_tension(sl, d.p_ecm_nN, p.ecm_sl_max_um, p.ecm_lambda_um)[0]
-    myo_kPa, ecm_kPa = myo / d.area_myofibril_um2, ecm / d.area_ecm_um2
+    ecm_kPa = constitutive.ecm_stress_curve(sl, p)
+    ecm = ecm_kPa * d.area_ecm_um2
+    myo_kPa = myo / d.area_myofibril_um2
     area = p.n_myofibrils * d.area_myofibril_um2 + 2 * d.area_ecm_um2
     fiber_kPa = (p.n_myofibrils * myo + 2 * ecm) / area
     lt = constitutive.length_tension_curve(sl, d.lt_points_um, d.lt_values)
@@ -112,7 +113,8 @@ def fig2(model: dict | Params | None = None, style: dict | None = None):
     ax.set_xlabel("Sarcomere length (µm)")
     ax.set_ylabel("Passive stress (kPa)")
     ax.set_xlim(sl[0], sl[-1])
-    ax.set_ylim(0, 1.05 * max(ecm_kPa.max(), myo_kPa.max()))
+    # a stiff ECM leaves the axes early; the fiber average sets the scale so all curves read
+    ax.set_ylim(0, 1.05 * max(fiber_kPa.max(), myo_kPa.max()))
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = ax2.get_legend_handles_labels()
     ax.legend(h1 + h2, l1 + l2, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2,

@@ -60,7 +60,8 @@ class Params(BaseModel):
     lambda_variation: float = _f("lambda_variation", "half-width of the uniform relative variation of lambda (M-6)", ge=0, lt=1)
     ecm_sl_max_um: float = _f("ecm_sl_max_um", "SL_max at which the ECM stress is ecm_stress_at_slmax [um] (M-7)", gt=0)
     ecm_lambda_um: float = _f("ecm_lambda_um", "ECM exponential length constant [um] (M-7)", gt=0)
-    ecm_depth_um: float = _f("ecm_depth_um", "out-of-plane depth of an ECM element [um] (M-8)", gt=0)
+    mesh_depth_um: float = _f("mesh_depth_um", "out-of-plane depth of the 2D mesh: ECM element area = "
+                              "endomysium thickness x depth [um] (M-8)", gt=0)
     tendon_length_um: float = _f("tendon_length_um", "rest length of a tendon element [um] (M-9)", gt=0)
     desmin_filament_diameter_nm: float = _f("desmin_filament_diameter_nm", "desmin filament diameter [nm] (M-10)", gt=0)
     activation_time_constant_s: float = _f("activation_time_constant_s", "Eq 9 ramp constant [s]", gt=0)
@@ -68,6 +69,8 @@ class Params(BaseModel):
     ecm_attachment: Literal["tendon"] = _f("ecm_attachment", "how ECM rows meet the grips (M-12)")
     ecm_model: Literal["exponential", "linear"] = _f("ecm_model", "ECM element law: Eq 3 form or Hookean (M-7)")
     stress_force: Literal["myofibril", "total"] = _f("stress_force", "force that 'stress' divides (M-13)")
+    myofibril_section: Literal["circle", "slice"] = _f(
+        "myofibril_section", "myofibril cross-section: pi d^2/4 ('circle') or d x mesh depth ('slice') (M-17)")
 
     @model_validator(mode="after")
     def _check_order(self) -> Params:
@@ -77,6 +80,10 @@ class Params(BaseModel):
             raise ValueError(
                 "length-tension breakpoints must increase: lt_zero_short_um < lt_knee_um < "
                 f"lt_plateau_start_um < lt_plateau_end_um < lt_zero_long_um (got {lt})")
+        if self.ecm_model == "linear" and self.ecm_sl_max_um <= self.reference_sl_um:
+            raise ValueError(
+                "ecm_sl_max_um must exceed reference_sl_um for ecm_model = 'linear' (the Hookean ECM is "
+                f"stress-free at its initial length; got {self.ecm_sl_max_um} <= {self.reference_sl_um})")
         return self
 
     # ------------------------------------------------------------------
@@ -122,8 +129,11 @@ class Derived:
 
     @classmethod
     def from_params(cls, p: Params) -> Derived:
-        a_myo = math.pi * (p.myofibril_diameter_um / 2) ** 2
-        a_ecm = p.endomysium_thickness_um * p.ecm_depth_um
+        if p.myofibril_section == "slice":  # M-17: a 2D slice of the mesh depth
+            a_myo = p.myofibril_diameter_um * p.mesh_depth_um
+        else:
+            a_myo = math.pi * (p.myofibril_diameter_um / 2) ** 2
+        a_ecm = p.endomysium_thickness_um * p.mesh_depth_um
         eta = p.passive_viscosity_kPa_s  # kPa s == nN s / um^2
         p0 = p.max_contractile_stress_kPa * a_myo
         vmax = p.vmax_L_per_s * p.reference_sl_um

@@ -12,11 +12,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
 from . import aggregate
+from .constitutive import ecm_stress_curve
+from .params import Params
 
 STRESS_COLUMNS = {"myofibril": "fixed_end_stress_myofibril_kPa", "total": "fixed_end_stress_total_kPa"}
 ALPHA = 0.05
@@ -265,7 +269,59 @@ def _mesh_finding(mc: pd.DataFrame | None) -> dict:
                 "null stagger > wild type and deficit > 0 at every scale", ok)
 
 
-def to_markdown(report: pd.DataFrame, title: str = "Validation against Meyer et al. (2010)") -> str:
+@dataclass(frozen=True)
+class Choice:
+    """A calibrated reading of the parameter set and the range the literature makes plausible."""
+
+    quantity: str
+    unit: str
+    value: Callable[[Params], float]
+    low: float
+    high: float
+    basis: str
+
+
+ACTIVATION_SL_UM = 3.0
+
+
+def _ecm_modulus_MPa(p: Params) -> float:
+    """Tangent modulus of the ECM at the activation SL, strain relative to the reference SL."""
+    h = 1e-4
+    sl = np.array([ACTIVATION_SL_UM - h, ACTIVATION_SL_UM + h])
+    ds = np.diff(ecm_stress_curve(sl, p))[0]
+    return float(ds / (2 * h) * p.reference_sl_um * 1e-3)
+
+
+CHOICES: tuple[Choice, ...] = (
+    Choice("ECM modulus at SL 3 um (M-7)", "MPa", _ecm_modulus_MPa, 1.0, 20.0,
+           "basement membrane and sarcolemma moduli reported in the literature. Reading 743 kPa as "
+           "the stress at the end of the passive stretch (5 um) gives 0.6 MPa, which is below this "
+           "range as the paper says its value is, but cannot produce the paper's deficit "
+           "(docs/calibration.md)"),
+    Choice("myofibril passive stress at SL 3 um (M-5)", "kPa",
+           lambda p: p.passive_stress_at_m_kPa * math.exp((ACTIVATION_SL_UM - p.passive_m_um)
+                                                          / p.passive_lambda_um),
+           2.0, 10.0, "mouse single fibers carry a few kPa at 3 um"),
+    Choice("SE extension at P0 (M-4)", "nm", lambda p: 1e3 * p.se_extension_at_p0_um, 4.0, 12.0,
+           "cross-bridge and filament compliance, 2-6 nm per half-sarcomere"),
+    Choice("desmin spring constant (M-10)", "nN/um", lambda p: p.derived().k_desmin_nN_per_um, 10.0, 62.0,
+           "one filament, 3.7-15 MPa, 8-12 nm diameter"),
+)
+
+
+def parameter_choices(params: Params | dict[str, Any]) -> pd.DataFrame:
+    """The calibrated readings of ``params``, each against its plausible range."""
+    p = params if isinstance(params, Params) else Params.create(**params)
+    rows = []
+    for c in CHOICES:
+        v = c.value(p)
+        rows.append(dict(quantity=c.quantity, value=v, unit=c.unit, plausible=f"{c.low:g}-{c.high:g}",
+                         within=bool(c.low <= v <= c.high), basis=c.basis))
+    return pd.DataFrame(rows)
+
+
+def to_markdown(report: pd.DataFrame, title: str = "Validation against Meyer et al. (2010)",
+                params: Params | dict[str, Any] | None = None) -> str:
     counts = report["verdict"].value_counts()
     lines = [f"# {title}", "",
              f"{counts.get('pass', 0)} pass, {counts.get('fail', 0)} fail, "
@@ -278,4 +334,16 @@ def to_markdown(report: pd.DataFrame, title: str = "Validation against Meyer et 
         verdict = {"pass": "**pass**", "fail": "**FAIL**"}.get(r.verdict, r.verdict)
         cells = [str(c).replace("|", "/") for c in (r.id, r.finding, r.paper, r.model, r.tolerance)]
         lines.append("| " + " | ".join(cells) + f" | {verdict} |")
+    if params is not None:
+        p = params if isinstance(params, Params) else Params.create(**params)
+        lines += ["", "## Parameter set", "",
+                  f"All runs use one parameter set (ECM law `{p.ecm_model}`, myofibril section "
+                  f"`{p.myofibril_section}`, stress from the `{p.stress_force}` force; docs/model.md). "
+                  "Readings the paper leaves open, each against the range the literature makes "
+                  "plausible:", "",
+                  "| quantity | value | plausible | within | basis |", "|---|---|---|---|---|"]
+        for r in parameter_choices(p).itertuples(index=False):
+            within = "yes" if r.within else "**NO: outside the plausible range**"
+            lines.append(f"| {r.quantity} | {r.value:.3g} {r.unit} | {r.plausible} {r.unit} | {within} "
+                         f"| {r.basis} |")
     return "\n".join(lines) + "\n"

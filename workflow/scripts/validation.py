@@ -13,8 +13,9 @@ sys.stderr = open(snakemake.log[0], "w")
 
 tables = {name: pd.read_parquet(path) for name, path in snakemake.input.items()
           if name != "passive_runs"}
-tables["runs"] = pd.DataFrame([aggregate.run_row({}, read_metadata(p))
-                               for p in snakemake.input.passive_runs])
+metadata = [read_metadata(p) for p in snakemake.input.passive_runs]
+tables["runs"] = pd.DataFrame([aggregate.run_row({}, m) for m in metadata])
 report = validation.findings(tables)
 report.to_csv(snakemake.output.table, index=False)
-Path(snakemake.output.report).write_text(validation.to_markdown(report))
+params = metadata[0]["params"] if metadata else None
+Path(snakemake.output.report).write_text(validation.to_markdown(report, params=params))

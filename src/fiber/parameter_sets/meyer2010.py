@@ -43,16 +43,17 @@ OPEN_CHOICES = {
     "fv_lengthening_max": 1.8,  # M-2
     "reference_sl_um": 2.2,  # M-3 L in Vmax [L/s] and in strain-rate viscosity
     "se_extension_at_p0_um": 0.01,  # M-4 series elastic stiffness
-    "passive_stress_at_m_kPa": 740.0,  # M-5 scale p of Eq 3 (stress at SL = m)
+    "passive_stress_at_m_kPa": 370.0,  # M-5 scale p of Eq 3 (stress at SL = m)
     "lambda_variation": 0.05,  # M-6 5% uniform variation of lambda
-    "ecm_sl_max_um": 5.0,  # M-7 SL_max where the ECM carries 743 kPa
+    "ecm_sl_max_um": 2.45,  # M-7 SL_max where the ECM carries 743 kPa (end of the LT plateau)
     "ecm_lambda_um": 0.5,  # M-7 ECM exponential length constant
-    "ecm_depth_um": 0.6,  # M-8 out-of-plane depth of an ECM element
+    "mesh_depth_um": 0.6,  # M-8 out-of-plane depth of the 2D mesh (ECM strip, slice myofibril)
     "tendon_length_um": 10.0,  # M-9 rest length of each tendon element
     "desmin_filament_diameter_nm": 10.0,  # M-10 desmin spring k = E*A/L
     "activation_time_constant_s": 0.005,  # Eq 9
     "placement_sd_links": 200.0,  # M-11 SD of the placement draw (Results)
     "ecm_attachment": "tendon",  # M-12 how ECM rows meet the grips
-    "ecm_model": "exponential",  # M-7 ECM element law
+    "ecm_model": "linear",  # M-7 ECM element law (Hookean, modulus 6.5 MPa)
     "stress_force": "myofibril",  # M-13 which force "stress" divides
+    "myofibril_section": "slice",  # M-17 myofibril area: 2D slice d x depth (or circle)
 }
