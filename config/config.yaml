@@ -56,7 +56,7 @@ length_tension:
 
 # Mesh-size check: myofibrils and sarcomeres both scaled (0.5 -> 5 x 100, 2 -> 20 x 400).
 mesh_check:
-  enabled: false
+  enabled: true
   scales: [0.5, 2.0]
   seeds: 3
 
