@@ -120,3 +120,20 @@ def test_exponential_ecm_law_passes_through_its_anchor():
     p = fiber.Params(ecm_model="exponential", ecm_sl_max_um=5.0, ecm_lambda_um=0.5)
     s = fiber.constitutive.ecm_stress_curve(np.array([5.0, 4.5]), p)
     assert s == pytest.approx([743.0, 743.0 * math.exp(-1.0)])
+
+
+def test_null_deficit_is_load_sharing_with_the_ecm():
+    """Finding 1 on the paper's mesh: desmin tethers the end Z-disks to the ECM.
+
+    The myofibril-only force (the paper's stress) drops by 10-30 % without desmin while the
+    total grip force stays within 2 %, and the null end sarcomeres end shorter (docs/calibration.md).
+    """
+    runs = {d: fiber.simulate(fiber.FixedEnd(), fiber.Params(), fiber.Desmin(fraction=f), seed=1)
+            for d, f in (("wt", 1.0), ("null", 0.0))}
+    s = {d: r.summary for d, r in runs.items()}
+    deficit = 1 - s["null"]["fixed_end_stress_myofibril_kPa"] / s["wt"]["fixed_end_stress_myofibril_kPa"]
+    total = 1 - s["null"]["fixed_end_stress_total_kPa"] / s["wt"]["fixed_end_stress_total_kPa"]
+    assert 0.10 < deficit < 0.30
+    assert abs(total) < 0.02
+    end_sl = {d: r.sarcomeres.query("sarcomere in (1, 200)").sl_final_um.mean() for d, r in runs.items()}
+    assert end_sl["null"] < end_sl["wt"] - 0.05
