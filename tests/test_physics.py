@@ -107,6 +107,8 @@ def test_linear_ecm_is_stress_free_at_rest_and_hookean():
     assert d.k_ecm_linear_nN_per_um * (sl_max - 2.2) == pytest.approx(743 * 0.1 * 0.6)
     law = fiber.constitutive.ecm_stress_curve(np.array([2.2, sl_max]), params)
     assert law == pytest.approx([0.0, 743.0])
+    # the Hookean modulus: 743 kPa over the strain (SL_max - 2.2) / 2.2
+    assert fiber.constitutive.ecm_modulus_MPa(3.0, params) == pytest.approx(0.743 * 2.2 / (sl_max - 2.2))
     assert expected / d.area_ecm_um2 == pytest.approx(
         fiber.constitutive.ecm_stress_curve(1.1 * mesh.lin_rest[0], params)
         - fiber.constitutive.ecm_stress_curve(mesh.lin_rest[0], params))

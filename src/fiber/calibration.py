@@ -18,6 +18,8 @@ from pathlib import Path
 
 import pandas as pd
 
+from .constitutive import ecm_modulus_MPa
+from .params import Params
 from .study import RunSpec, run_one
 
 
@@ -31,16 +33,16 @@ class OpenConstant:
     log: bool = False  # log-scaled x axis
 
 
-def ecm_modulus_MPa(sl_max_um: float, stress_kPa: float = 743.0, reference_um: float = 2.2) -> float:
-    """Modulus of the Hookean ECM that carries ``stress_kPa`` at ``sl_max_um`` (M-7)."""
-    return stress_kPa * reference_um / (sl_max_um - reference_um) * 1e-3
+def _ecm_modulus_for_sl_max(sl_max_um: float) -> float:
+    """ECM modulus at the activation SL of the default law anchored at ``sl_max_um`` (M-7)."""
+    return ecm_modulus_MPa(3.0, Params.create(ecm_sl_max_um=sl_max_um))
 
 
 # Plausible ranges (docs/model.md M-n; sources there), around the default set.
 OPEN_CONSTANTS: tuple[OpenConstant, ...] = (
     OpenConstant("ecm_sl_max_um", (2.3, 2.45, 2.7, 3.0, 3.9, 5.0), "ECM modulus [MPa] (Hookean)",
                  "M-7: 743 kPa reached at SL_max, i.e. E = 16-0.6 MPa; literature 1-20 MPa",
-                 axis=ecm_modulus_MPa, log=True),
+                 axis=_ecm_modulus_for_sl_max, log=True),
     OpenConstant("ecm_model", ("exponential", "linear"), "ECM law (743 kPa at 2.45 um)", "M-7"),
     OpenConstant("myofibril_section", ("circle", "slice"), "myofibril section", "M-17"),
     OpenConstant("se_extension_at_p0_um", (0.005, 0.01, 0.02, 0.05), "SE extension at P0 [um]",

@@ -71,6 +71,13 @@ def ecm_stress_curve(sl_um, params) -> np.ndarray:
     return s_max * np.exp((sl - sl_max) / params.ecm_lambda_um)
 
 
+def ecm_modulus_MPa(sl_um: float, params) -> float:
+    """Tangent modulus of the ECM law at ``sl_um``, strain taken relative to the reference SL."""
+    h = 1e-4
+    ds = np.diff(ecm_stress_curve(np.array([sl_um - h, sl_um + h]), params))[0]
+    return float(ds / (2 * h) * params.reference_sl_um * 1e-3)
+
+
 @njit(**_JIT)
 def desmin_extension(x_um, rest_um):
     """Eq 1: longitudinal component f(x) = x (1 - L / sqrt(L^2 + x^2)) and df/dx."""

@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from . import aggregate
-from .constitutive import ecm_stress_curve
+from .constitutive import ecm_modulus_MPa
 from .params import Params
 
 STRESS_COLUMNS = {"myofibril": "fixed_end_stress_myofibril_kPa", "total": "fixed_end_stress_total_kPa"}
@@ -281,19 +281,11 @@ class Choice:
     basis: str
 
 
-ACTIVATION_SL_UM = 3.0
-
-
-def _ecm_modulus_MPa(p: Params) -> float:
-    """Tangent modulus of the ECM at the activation SL, strain relative to the reference SL."""
-    h = 1e-4
-    sl = np.array([ACTIVATION_SL_UM - h, ACTIVATION_SL_UM + h])
-    ds = np.diff(ecm_stress_curve(sl, p))[0]
-    return float(ds / (2 * h) * p.reference_sl_um * 1e-3)
+ACTIVATION_SL_UM = 3.0  # the paper's fixed-end activation length
 
 
 CHOICES: tuple[Choice, ...] = (
-    Choice("ECM modulus at SL 3 um (M-7)", "MPa", _ecm_modulus_MPa, 1.0, 20.0,
+    Choice("ECM modulus at SL 3 um (M-7)", "MPa", lambda p: ecm_modulus_MPa(ACTIVATION_SL_UM, p), 1.0, 20.0,
            "basement membrane and sarcolemma moduli reported in the literature. Reading 743 kPa as "
            "the stress at the end of the passive stretch (5 um) gives 0.6 MPa, which is below this "
            "range as the paper says its value is, but cannot produce the paper's deficit "
