@@ -319,8 +319,10 @@ def to_markdown(report: pd.DataFrame, title: str = "Validation against Meyer et 
              f"{counts.get('pass', 0)} pass, {counts.get('fail', 0)} fail, "
              f"{counts.get('not run', 0)} not run. Statistics: mean +- SD over seeds, Welch's t-test "
              "(alpha 0.05). Stress findings are given for the myofibril tendon force (the paper's "
-             "definition, docs/model.md M-13) and for the total grip force; docs/calibration.md "
-             "explains why they differ.", "",
+             "definition, docs/model.md M-13) and for the total grip force. The paper's stress must be "
+             "the myofibril force: desmin forces are internal to the mesh, so the total grip force "
+             "hardly depends on desmin, and the myofibril deficit is load that the myofibril tendons "
+             "take over from the ECM rows when desmin tethers them (docs/calibration.md).", "",
              "| id | finding | paper | this model | tolerance | verdict |", "|---|---|---|---|---|---|"]
     for r in report.itertuples(index=False):
         verdict = {"pass": "**pass**", "fail": "**FAIL**"}.get(r.verdict, r.verdict)
