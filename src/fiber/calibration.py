@@ -20,6 +20,7 @@ import pandas as pd
 
 from .constitutive import ecm_modulus_MPa
 from .params import Params
+from .protocols import FixedEnd
 from .study import RunSpec, run_one
 
 
@@ -35,7 +36,7 @@ class OpenConstant:
 
 def _ecm_modulus_for_sl_max(sl_max_um: float) -> float:
     """ECM modulus at the activation SL of the default law anchored at ``sl_max_um`` (M-7)."""
-    return ecm_modulus_MPa(3.0, Params.create(ecm_sl_max_um=sl_max_um))
+    return ecm_modulus_MPa(FixedEnd().sl_activation_um, Params.create(ecm_sl_max_um=sl_max_um))
 
 
 # Plausible ranges (docs/model.md M-n; sources there), around the default set.

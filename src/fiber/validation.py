@@ -21,6 +21,7 @@ import pandas as pd
 from . import aggregate
 from .constitutive import ecm_modulus_MPa
 from .params import Params
+from .protocols import FixedEnd
 
 STRESS_COLUMNS = {"myofibril": "fixed_end_stress_myofibril_kPa", "total": "fixed_end_stress_total_kPa"}
 ALPHA = 0.05
@@ -281,7 +282,7 @@ class Choice:
     basis: str
 
 
-ACTIVATION_SL_UM = 3.0  # the paper's fixed-end activation length
+ACTIVATION_SL_UM = FixedEnd().sl_activation_um  # the paper's fixed-end activation length
 
 
 CHOICES: tuple[Choice, ...] = (
