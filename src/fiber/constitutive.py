@@ -61,14 +61,15 @@ def ecm_stress_curve(sl_um, params) -> np.ndarray:
 
     ``"linear"``: Hookean, zero at the reference length (the fiber's initial SL) and
     ``ecm_stress_at_slmax_kPa`` at ``ecm_sl_max_um``; ``"exponential"``: the Eq 3 form through
-    the same point with length constant ``ecm_lambda_um``. The mesh uses exactly these laws
-    (each element stress-free, or at the row's tension, at its own Eq 8 length).
+    the same point with length constant ``ecm_lambda_um``. It evaluates the constants the mesh
+    is built from (``Params.derived``), each element stress-free, or at the row's tension, at
+    its own Eq 8 length.
     """
     sl = np.asarray(sl_um, float)
-    s_max, sl_max = params.ecm_stress_at_slmax_kPa, params.ecm_sl_max_um
+    d = params.derived()
     if params.ecm_model == "linear":
-        return s_max * (sl - params.reference_sl_um) / (sl_max - params.reference_sl_um)
-    return s_max * np.exp((sl - sl_max) / params.ecm_lambda_um)
+        return d.k_ecm_linear_nN_per_um * (sl - params.reference_sl_um) / d.area_ecm_um2
+    return d.p_ecm_nN * np.exp((sl - params.ecm_sl_max_um) / params.ecm_lambda_um) / d.area_ecm_um2
 
 
 def ecm_modulus_MPa(sl_um: float, params) -> float:

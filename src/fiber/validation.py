@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from . import aggregate
-from .constitutive import ecm_modulus_MPa
+from .constitutive import ecm_modulus_MPa, passive_tension
 from .params import Params
 from .protocols import FixedEnd
 
@@ -292,8 +292,8 @@ CHOICES: tuple[Choice, ...] = (
            "range as the paper says its value is, but cannot produce the paper's deficit "
            "(docs/calibration.md)"),
     Choice("myofibril passive stress at SL 3 um (M-5)", "kPa",
-           lambda p: p.passive_stress_at_m_kPa * math.exp((ACTIVATION_SL_UM - p.passive_m_um)
-                                                          / p.passive_lambda_um),
+           lambda p: passive_tension(ACTIVATION_SL_UM, p.passive_stress_at_m_kPa, p.passive_m_um,
+                                     p.passive_lambda_um)[0],
            2.0, 10.0, "mouse single fibers carry a few kPa at 3 um"),
     Choice("SE extension at P0 (M-4)", "nm", lambda p: 1e3 * p.se_extension_at_p0_um, 4.0, 12.0,
            "cross-bridge and filament compliance, 2-6 nm per half-sarcomere"),
@@ -302,9 +302,13 @@ CHOICES: tuple[Choice, ...] = (
 )
 
 
+def _as_params(params: Params | dict[str, Any]) -> Params:
+    return params if isinstance(params, Params) else Params.create(**params)
+
+
 def parameter_choices(params: Params | dict[str, Any]) -> pd.DataFrame:
     """The calibrated readings of ``params``, each against its plausible range."""
-    p = params if isinstance(params, Params) else Params.create(**params)
+    p = _as_params(params)
     rows = []
     for c in CHOICES:
         v = c.value(p)
@@ -330,7 +334,7 @@ def to_markdown(report: pd.DataFrame, title: str = "Validation against Meyer et 
         cells = [str(c).replace("|", "/") for c in (r.id, r.finding, r.paper, r.model, r.tolerance)]
         lines.append("| " + " | ".join(cells) + f" | {verdict} |")
     if params is not None:
-        p = params if isinstance(params, Params) else Params.create(**params)
+        p = _as_params(params)
         lines += ["", "## Parameter set", "",
                   f"All runs use one parameter set (ECM law `{p.ecm_model}`, myofibril section "
                   f"`{p.myofibril_section}`, stress from the `{p.stress_force}` force; docs/model.md). "
