@@ -14,6 +14,7 @@ from .desmin import Desmin
 from .mesh import build
 from .params import Params
 from .protocols import FixedEnd, PassiveStretch, phases
+from .provenance import source_fingerprint
 from .result import Result
 from .solvers import make_integrator
 
@@ -91,6 +92,7 @@ def simulate(protocol: PassiveStretch | FixedEnd, params: Params | None = None,
         placement=desmin.placement, n_links=int(mask.sum()),
         n_myofibrils=R, n_sarcomeres=N, integrator=integrator, wall_s=wall,
         n_steps=solver.n_steps, n_rejected=solver.n_rejected, version=__version__,
+        source_fingerprint=source_fingerprint("simulation"),
     )
     return Result(protocol=protocol, params=params, desmin=desmin, seed=seed,
                   integrator=integrator, summary=summary, version=__version__,

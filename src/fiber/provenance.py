@@ -1,0 +1,60 @@
+"""Which code made a result: content fingerprints of the package's own sources.
+
+The version string stays 0.1.0 across edits, pulls and editable installs, so it cannot tell
+two builds apart. A fingerprint is a hash of the *content* of the package's Python sources;
+each part of the pipeline has its own, so that a change reruns only what it can affect:
+
+- ``simulation``: every module except the post-processing ones below (a new module counts
+  here, the conservative choice: it reruns every simulation);
+- ``aggregate``: the reduction of runs to tables and the Table 1 sensitivity;
+- ``figures``: the figure functions;
+- ``validation``: the findings report (it also reads aggregate's statistics).
+
+Each post-processing part also covers the simulation sources, which it imports (Fig 2 and the
+report evaluate the constitutive laws): editing a law redraws Fig 2, editing a figure
+function reruns no simulation.
+
+The simulation fingerprint is recorded in every result file (``summary.source_fingerprint``);
+the workflow passes each rule's fingerprint as a job ``params`` value (docs/pipeline.md).
+"""
+
+from __future__ import annotations
+
+import hashlib
+from functools import cache
+from pathlib import Path
+
+PACKAGE_DIR = Path(__file__).resolve().parent
+
+# Modules (relative paths) that only post-process results; everything else is simulation.
+POSTPROCESSING: dict[str, tuple[str, ...]] = {
+    "aggregate": ("aggregate.py", "sensitivity.py"),
+    "figures": ("figures.py",),
+    "validation": ("validation.py", "aggregate.py"),
+}
+# Never used by the workflow's jobs: editing them reruns nothing.
+NOT_IN_WORKFLOW = ("cli.py", "calibration.py")
+PARTS = ("simulation", *POSTPROCESSING)
+
+
+def _sources() -> list[str]:
+    return sorted(p.relative_to(PACKAGE_DIR).as_posix() for p in PACKAGE_DIR.rglob("*.py"))
+
+
+def modules(part: str) -> list[str]:
+    """The source files (relative to the package) whose content defines ``part``."""
+    if part == "simulation":
+        post = {m for mods in POSTPROCESSING.values() for m in mods} | set(NOT_IN_WORKFLOW)
+        return [m for m in _sources() if m not in post]
+    if part not in POSTPROCESSING:
+        raise ValueError(f"fingerprint part: unknown {part!r}; allowed: {', '.join(PARTS)}")
+    return sorted(set(POSTPROCESSING[part]) | set(modules("simulation")))
+
+
+@cache
+def source_fingerprint(part: str = "simulation") -> str:
+    """16 hex digits of SHA-256 over the names and contents of ``modules(part)``."""
+    h = hashlib.sha256()
+    for rel in modules(part):
+        h.update(rel.encode() + b"\0" + (PACKAGE_DIR / rel).read_bytes() + b"\0")
+    return h.hexdigest()[:16]
