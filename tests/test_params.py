@@ -72,3 +72,33 @@ def test_protocol_and_desmin_validation():
         fiber.Desmin.parse("1.2")
     assert fiber.Desmin.parse("null").fraction == 0.0
     assert fiber.Desmin.parse("wt").label == "wt"
+
+
+FLOAT_PARAMS = [name for name, f in fiber.Params.model_fields.items() if f.annotation is float]
+
+
+@pytest.mark.parametrize("value", [math.inf, -math.inf, math.nan, "inf", "nan"])
+@pytest.mark.parametrize("field", FLOAT_PARAMS)
+def test_non_finite_parameters_are_refused_by_name(field, value):
+    with pytest.raises(fiber.ParameterError, match=rf"parameter '{field}': .*finite"):
+        fiber.Params.create(**{field: value})
+
+
+def test_overflowing_derived_constants_are_refused():
+    with pytest.raises(fiber.ParameterError, match="k_tendon_nN_per_um"):
+        fiber.Params.create(tendon_modulus_MPa=1e308)
+
+
+@pytest.mark.parametrize("cls, field", [
+    (cls, name) for cls in (fiber.PassiveStretch, fiber.FixedEnd, fiber.Desmin)
+    for name, f in cls.model_fields.items() if f.annotation is float])
+@pytest.mark.parametrize("value", [math.inf, math.nan, "-inf"])
+def test_non_finite_protocol_and_desmin_fields_are_refused_by_name(cls, field, value):
+    with pytest.raises(fiber.ParameterError, match=rf"'{field}': .*finite"):
+        cls.create(**{field: value})
+
+
+def test_protocol_dict_refuses_non_finite():
+    from fiber.protocols import protocol_from_dict
+    with pytest.raises(fiber.ParameterError, match="sl_activation_um.*finite"):
+        protocol_from_dict({"kind": "fixed-end", "sl_activation_um": "inf"})

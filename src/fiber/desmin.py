@@ -32,7 +32,7 @@ Placement = Literal["random", "ecm", "central"]
 class Desmin(BaseModel):
     """Desmin content of a fiber: ``fraction`` of all candidate links, placed by ``placement``."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
     fraction: float = Field(1.0, ge=0.0, le=1.0, description="fraction of candidate links present [0-1]")
     placement: Placement = Field("random", description="random | ecm | central (ignored at 0 and 1)")

@@ -26,7 +26,7 @@ def _f(name: str, desc: str, **limits: float) -> Any:
 class Params(BaseModel):
     """All model constants. Defaults are the Meyer et al. (2010) set (``parameter_sets``)."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid", validate_default=True)
+    model_config = ConfigDict(frozen=True, extra="forbid", validate_default=True, allow_inf_nan=False)
 
     # --- Table 1 ---
     myofibril_spacing_nm: float = _f("myofibril_spacing_nm", "lateral myofibril spacing = desmin rest length L of Eq 1 [nm]", gt=0)
@@ -84,6 +84,11 @@ class Params(BaseModel):
             raise ValueError(
                 "ecm_sl_max_um must exceed reference_sl_um for ecm_model = 'linear' (the Hookean ECM is "
                 f"stress-free at its initial length; got {self.ecm_sl_max_um} <= {self.reference_sl_um})")
+        # finite inputs can still overflow in the unit conversion (e.g. a modulus of 1e308 MPa)
+        bad = [k for k, v in vars(self.derived()).items()
+               if isinstance(v, float) and not math.isfinite(v)]
+        if bad:
+            raise ValueError(f"derived constants are not finite (overflow): {', '.join(bad)}")
         return self
 
     # ------------------------------------------------------------------

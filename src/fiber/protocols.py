@@ -17,7 +17,7 @@ from .errors import ParameterError
 
 
 class _Protocol(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
     sl_start_um: float = Field(2.2, gt=1.0, lt=6.0, description="mean SL of the resting fiber [um]")
     grip_speed_mm_per_s: float = Field(0.085, gt=0, description="total speed the grips move apart [mm/s]")
