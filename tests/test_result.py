@@ -1,11 +1,16 @@
-"""Result files: round trip, metadata, atomic writes."""
+"""Result files: round trip, metadata, atomic durable writes, unreadable files named."""
 
 import json
+import os
+import stat
+from pathlib import Path
 
+import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
 import fiber
+from fiber.result import ResultFileError
 
 TINY = dict(n_myofibrils=3, n_sarcomeres=10)
 
@@ -36,11 +41,134 @@ def test_metadata_carries_everything(result, tmp_path):
     assert meta["summary"]["fixed_end_stress_kPa"] > 0
 
 
-def test_failed_write_leaves_nothing(result, tmp_path, monkeypatch):
-    def boom(*args, **kwargs):
+@pytest.mark.parametrize("where", ["mid-write", "at rename"])
+def test_failed_write_leaves_nothing_and_keeps_the_old_file(result, tmp_path, monkeypatch, where):
+    """The write fails after bytes reached the temporary file: neither a partial destination
+    nor the temporary file remains, and an older file at the destination survives intact."""
+    real_write, real_replace = pq.write_table, os.replace
+    seen = {}
+
+    def write_then_fail(table, where_to, **kwargs):
+        real_write(table, where_to, **kwargs)
+        where_to.flush()
+        seen["bytes"] = os.fstat(where_to.fileno()).st_size  # on disk, in the temporary file
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(pq, "write_table", boom)
-    with pytest.raises(KeyboardInterrupt):
-        result.to_parquet(tmp_path / "r.parquet")
-    assert list(tmp_path.iterdir()) == []
+    def replace_fails(src, dst):
+        seen["bytes"] = Path(src).stat().st_size
+        raise OSError("disk gone")
+
+    if where == "mid-write":
+        monkeypatch.setattr(pq, "write_table", write_then_fail)
+        expected = KeyboardInterrupt
+    else:
+        monkeypatch.setattr(os, "replace", replace_fails)
+        expected = OSError
+
+    # a fresh destination: nothing at all is left
+    with pytest.raises(expected):
+        result.to_parquet(tmp_path / "new" / "r.parquet")
+    assert seen["bytes"] > 1000  # the failure came after the data reached the temporary file
+    assert list((tmp_path / "new").iterdir()) == []
+
+    # an existing older result at the destination is untouched
+    older = fiber.simulate(fiber.FixedEnd(activation_duration_s=0.1), fiber.Params(**TINY),
+                           fiber.Desmin(fraction=0.0), seed=1)
+    monkeypatch.setattr(pq, "write_table", real_write)
+    monkeypatch.setattr(os, "replace", real_replace)
+    dest = older.to_parquet(tmp_path / "old" / "r.parquet")
+    before = dest.read_bytes()
+    monkeypatch.setattr(pq, "write_table", write_then_fail if where == "mid-write" else real_write)
+    monkeypatch.setattr(os, "replace", replace_fails if where == "at rename" else real_replace)
+    seen.clear()
+    with pytest.raises(expected):
+        result.to_parquet(dest)
+    assert seen["bytes"] > 1000
+    assert [p.name for p in (tmp_path / "old").iterdir()] == ["r.parquet"]
+    assert dest.read_bytes() == before
+    assert fiber.read_result(dest).seed == 1
+
+
+def test_write_syncs_the_file_before_the_rename_and_the_directory_after(result, tmp_path,
+                                                                        monkeypatch):
+    events = []
+    real_fsync, real_replace = os.fsync, os.replace
+
+    def fsync(fd):
+        events.append(("fsync", "dir" if stat.S_ISDIR(os.fstat(fd).st_mode) else "file"))
+        real_fsync(fd)
+
+    def replace(src, dst):
+        events.append(("replace", Path(dst).name))
+        real_replace(src, dst)
+
+    monkeypatch.setattr(os, "fsync", fsync)
+    monkeypatch.setattr(os, "replace", replace)
+    result.to_parquet(tmp_path / "r.parquet")
+    assert events == [("fsync", "file"), ("replace", "r.parquet"), ("fsync", "dir")]
+
+
+# ---------------------------------------------------------------- unreadable files
+def _corrupt(good, path):
+    data = good.read_bytes()
+    path.write_bytes(data[: len(data) // 2])  # e.g. a copy cut short
+    return path
+
+
+def _foreign(_good, path):
+    pd.DataFrame({"x": [1.0, 2.0]}).to_parquet(path)  # valid Parquet, not a result
+    return path
+
+
+def _bad_pages(good, path):
+    data = bytearray(good.read_bytes())
+    data[100:400] = bytes(300)  # footer intact, compressed pages destroyed
+    path.write_bytes(bytes(data))
+    return path
+
+
+BAD_FILES = {"corrupt": _corrupt, "foreign": _foreign}
+
+
+@pytest.fixture
+def good_file(result, tmp_path):
+    return result.to_parquet(tmp_path / "good.parquet")
+
+
+@pytest.mark.parametrize("kind", sorted(BAD_FILES))
+@pytest.mark.parametrize("reader", ["read_metadata", "read_result"])
+def test_unreadable_file_names_itself_and_the_remedy(good_file, tmp_path, kind, reader):
+    (tmp_path / "runs").mkdir()
+    path = BAD_FILES[kind](good_file, tmp_path / "runs" / "seed3.parquet")
+    with pytest.raises(ResultFileError) as info:
+        getattr(fiber, reader)(path)
+    assert isinstance(info.value, ValueError)
+    msg = str(info.value)
+    assert str(path) in msg and info.value.path == str(path)
+    assert "Delete it and rerun" in msg and f"snakemake -j2 {path}" in msg
+    assert "fiber" in msg and ("metadata" in msg if kind == "foreign" else "Parquet" in msg)
+
+
+def test_corrupt_table_pages_are_named_too(good_file, tmp_path):
+    path = _bad_pages(good_file, tmp_path / "pages.parquet")
+    assert fiber.read_metadata(path)["seed"] == 4  # the footer is still readable
+    with pytest.raises(ResultFileError, match="pages.parquet.*corrupt table data"):
+        fiber.read_result(path)
+
+
+def test_missing_file_stays_a_file_not_found_error(tmp_path):
+    with pytest.raises(FileNotFoundError):
+        fiber.read_metadata(tmp_path / "nope.parquet")
+
+
+@pytest.mark.parametrize("kind", sorted(BAD_FILES))
+def test_cli_summary_of_an_unreadable_file(good_file, tmp_path, capsys, kind):
+    from fiber.cli import main
+
+    path = BAD_FILES[kind](good_file, tmp_path / f"{kind}.parquet")
+    assert main(["summary", str(path)]) == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert err.startswith(f"fiber: error: {path}: not a readable fiber result file")
+    assert "Traceback" not in err and "Delete it and rerun" in err
+    assert err.count("\n") == 1  # one line, no traceback

@@ -3,7 +3,10 @@
 The file holds the union of the tables with a ``table`` column naming each row's table;
 its schema metadata (key ``fiber``) carries the full parameter set, protocol, desmin
 content, seed, integrator, package version and the scalar summary. Files are written to a
-temporary name and renamed, so an interrupted write never leaves a complete-looking file.
+temporary name in the destination's directory, flushed to disk and renamed, so an interrupted
+write (a crash, ``kill -9``, a full disk) never leaves a complete-looking file. A file that
+cannot be read as a result (truncated, corrupt, or a foreign Parquet file) raises
+:class:`ResultFileError` naming the file and how to regenerate it.
 """
 
 from __future__ import annotations
@@ -11,6 +14,8 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -26,6 +31,18 @@ from .protocols import FixedEnd, PassiveStretch, protocol_from_dict
 TABLES = ("time_series", "stagger", "sl_trace", "sarcomeres")
 _INTEGER_COLUMNS = ("zdisk", "myofibril", "sarcomere")
 METADATA_KEY = b"fiber"
+_METADATA_FIELDS = ("version", "seed", "integrator", "protocol", "params", "desmin", "summary")
+
+
+class ResultFileError(ValueError):
+    """A file that is not a readable fiber result: truncated, corrupt or foreign."""
+
+    def __init__(self, path: str | os.PathLike, problem: str):
+        self.path = str(path)
+        super().__init__(
+            f"{self.path}: not a readable fiber result file ({problem}). Delete it and rerun "
+            f"the simulation that writes it; in the workflow: rm {self.path} && "
+            f"snakemake -j2 {self.path}")
 
 
 @dataclass
@@ -64,27 +81,73 @@ class Result:
         meta[METADATA_KEY] = json.dumps(self.metadata()).encode()
         table = table.replace_schema_metadata(meta)
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        os.close(fd)
         try:
-            pq.write_table(table, tmp, compression="zstd")
+            with os.fdopen(fd, "wb") as f:
+                pq.write_table(table, f, compression="zstd")
+                f.flush()
+                os.fsync(f.fileno())  # the bytes are on disk before the name points at them
             os.replace(tmp, path)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
             raise
+        _fsync_dir(path.parent)  # ... and the rename itself survives a crash
         return path
 
 
+def _fsync_dir(directory: Path) -> None:
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:  # platforms without directory handles (Windows)
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+@contextmanager
+def _reading(path: str | os.PathLike, problem: str) -> Iterator[None]:
+    """Turn pyarrow's errors about a file's content into a ResultFileError naming the file;
+    a missing or unreadable path stays the OSError it is."""
+    try:
+        yield
+    except (FileNotFoundError, PermissionError, IsADirectoryError):
+        raise
+    except (pa.ArrowException, OSError) as exc:  # ArrowInvalid, and OSError for bad pages
+        raise ResultFileError(path, f"{problem}: {exc}") from exc
+
+
 def read_metadata(path: str | os.PathLike) -> dict[str, Any]:
-    """The ``fiber`` metadata of a result file without reading its tables."""
-    meta = pq.read_schema(path).metadata or {}
+    """The ``fiber`` metadata of a result file without reading its tables.
+
+    Raises :class:`ResultFileError` if the file is not a readable fiber result (and
+    FileNotFoundError if it does not exist).
+    """
+    with _reading(path, "not a valid Parquet file"):
+        schema = pq.read_schema(path)
+    meta = schema.metadata or {}
     if METADATA_KEY not in meta:
-        raise ValueError(f"{path}: not a fiber result (no '{METADATA_KEY.decode()}' metadata)")
-    return json.loads(meta[METADATA_KEY])
+        raise ResultFileError(path, f"a Parquet file without the '{METADATA_KEY.decode()}' "
+                                    "metadata every result carries")
+    try:
+        out = json.loads(meta[METADATA_KEY])
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ResultFileError(path, f"unreadable '{METADATA_KEY.decode()}' metadata: {exc}") from exc
+    missing = [k for k in _METADATA_FIELDS if not isinstance(out, dict) or k not in out]
+    if missing:
+        raise ResultFileError(path, f"metadata lacks {', '.join(missing)}")
+    return out
 
 
 def read_result(path: str | os.PathLike) -> Result:
+    """A result file as a :class:`Result` (:class:`ResultFileError` if it is not one)."""
     meta = read_metadata(path)
-    df = pq.read_table(path).to_pandas()
+    with _reading(path, "corrupt table data"):
+        df = pq.read_table(path).to_pandas()
+    if "table" not in df.columns:
+        raise ResultFileError(path, "no 'table' column")
     tables = {}
     for name in TABLES:
         part = df[df["table"] == name].drop(columns="table").dropna(axis=1, how="all")
