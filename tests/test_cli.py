@@ -75,3 +75,57 @@ def test_progress_callback_reaches_one():
     seen = []
     fiber.simulate(fiber.FixedEnd(activation_duration_s=0.2), fiber.Params(**TINY), progress=seen.append)
     assert seen[-1] == 1.0 and all(0 < a <= b for a, b in zip(seen, seen[1:]))
+
+
+@pytest.mark.parametrize("args, needles", [
+    (["--myofibrils", "2", "--param", "n_myofibrils=0"], ["--myofibrils 2", "n_myofibrils=0"]),
+    (["--sarcomeres", "30", "--param", "n_sarcomeres=40"], ["--sarcomeres 30", "n_sarcomeres=40"]),
+    (["--param", "desmin_modulus_MPa=1", "--param", "desmin_modulus_MPa=2"], ["desmin_modulus_MPa", "'1'", "'2'"]),
+    (["--protocol-param", "sl_end_um=4", "--protocol-param", "sl_end_um=3"], ["sl_end_um", "'4'", "'3'"]),
+])
+def test_cli_refuses_conflicting_options_naming_both(tmp_path, capsys, args, needles):
+    out = tmp_path / "x.parquet"
+    assert main(["run", "passive", "--out", str(out), *args]) == 2
+    err = capsys.readouterr().err
+    assert all(n in err for n in needles), err
+    assert "Traceback" not in err and not out.exists()
+
+
+def test_cli_accepts_an_option_repeated_with_the_same_value(tmp_path, capsys):
+    out = tmp_path / "x.parquet"
+    assert main(["run", "fixed-end", "--myofibrils", "3", "--param", "n_myofibrils=3", "--sarcomeres", "10",
+                 "--protocol-param", "activation_duration_s=0.1", "--out", str(out)]) == 0
+    assert fiber.read_metadata(out)["params"]["n_myofibrils"] == 3
+
+
+def test_cli_warns_about_an_implausible_run_and_still_writes_it(tmp_path, capsys):
+    out = tmp_path / "x.parquet"
+    code = main(["run", "fixed-end", "--myofibrils", "4", "--sarcomeres", "20",
+                 "--param", "max_contractile_stress_kPa=1e6", "--param", "tendon_modulus_MPa=5",
+                 "--protocol-param", "activation_duration_s=0.5", "--out", str(out)])
+    err = capsys.readouterr().err.splitlines()
+    assert code == 0 and out.exists()
+    warnings = [line for line in err if line.startswith("fiber: warning: ")]
+    assert len(warnings) == 3, err
+    assert "max_contractile_stress_kPa = 1e+06" in warnings[0] and "150-600" in warnings[0]
+    assert "tendon_modulus_MPa = 5" in warnings[1]
+    assert "lt_zero_short_um = 1.27 um" in warnings[2]
+    assert len(fiber.read_metadata(out)["summary"]["warnings"]) == 3
+
+
+def test_cli_params_shows_plausible_ranges(capsys):
+    assert main(["params"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert "plausible" in lines[0]
+    row = next(line for line in lines if line.startswith("max_contractile_stress_kPa"))
+    assert "150 - 600" in row and "368.0" in row
+    assert main(["params", "--json"]) == 0
+    table = json.loads(capsys.readouterr().out)
+    assert table["max_contractile_stress_kPa"]["plausible"] == [150.0, 600.0]
+    assert table["n_sarcomeres"]["plausible"] is None  # mesh sizes have no plausible range
+
+
+def test_cli_survives_a_closed_pipe():
+    proc = subprocess.run(f"{sys.executable} -m fiber.cli params | head -1", shell=True,
+                          capture_output=True, text=True)
+    assert proc.stdout.startswith("parameter") and "Broken pipe" not in proc.stderr

@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
+import warnings
 
 from .desmin import Desmin
 from .errors import ParameterError, SimulationError
 from .params import Params, units
+from .plausibility import PlausibilityWarning, parameter_warnings, plausible_range
 from .protocols import FixedEnd, PassiveStretch
 from .result import read_metadata
 from .simulate import __version__, simulate
@@ -20,10 +23,19 @@ def _assignments(pairs: list[str], what: str) -> dict[str, str]:
     out = {}
     for pair in pairs:
         name, sep, value = pair.partition("=")
+        name, value = name.strip(), value.strip()
         if not sep or not name:
             raise ParameterError(f"{what}: expected NAME=VALUE (got {pair!r})")
-        out[name.strip()] = value.strip()
+        if name in out and out[name] != value:
+            raise ParameterError(
+                f"{what} {name}: given twice with different values ({out[name]!r} and {value!r}); "
+                "give it once")
+        out[name] = value
     return out
+
+
+# Options that are shorthands for a parameter: giving both with different values is an error.
+SHORTHANDS = {"myofibrils": "n_myofibrils", "sarcomeres": "n_sarcomeres"}
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -57,18 +69,28 @@ def _parser() -> argparse.ArgumentParser:
 
 def _run(args) -> int:
     overrides = _assignments(args.param, "--param")
-    if args.myofibrils is not None:
-        overrides["n_myofibrils"] = args.myofibrils
-    if args.sarcomeres is not None:
-        overrides["n_sarcomeres"] = args.sarcomeres
+    for option, field in SHORTHANDS.items():
+        value = getattr(args, option)
+        if value is None:
+            continue
+        if field in overrides and overrides[field] != str(value):
+            raise ParameterError(
+                f"--{option} {value} conflicts with --param {field}={overrides[field]}; give one of them")
+        overrides[field] = value
     params = Params.create(**overrides)
     protocol = PROTOCOLS[args.protocol].create(**_assignments(args.protocol_param, "--protocol-param"))
     desmin = Desmin.parse(args.desmin, args.placement)
     if not args.out.endswith(".parquet"):
         raise ParameterError(f"--out: expected a .parquet path (got {args.out!r})")
     progress = not args.no_progress and sys.stderr.isatty()
-    result = simulate(protocol, params, desmin, seed=args.seed, integrator=args.integrator,
-                      progress=progress)
+    for message in parameter_warnings(params):  # before the work, so a long run can be stopped
+        print(f"fiber: warning: {message}", file=sys.stderr)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PlausibilityWarning)  # printed below, one line each
+        result = simulate(protocol, params, desmin, seed=args.seed, integrator=args.integrator,
+                          progress=progress)
+    for message in result.summary["warnings"][len(parameter_warnings(params)):]:
+        print(f"fiber: warning: {message}", file=sys.stderr)
     result.to_parquet(args.out)
     print(json.dumps(_summary(result.summary)))
     return 0
@@ -82,13 +104,18 @@ def _summary(summary: dict) -> dict:
 
 def _params(args) -> int:
     defaults = Params().model_dump()
+    ranges = {k: plausible_range(k) for k in defaults}
     if args.json:
-        print(json.dumps({k: {"value": v, "description": units()[k]} for k, v in defaults.items()},
-                         indent=2))
+        print(json.dumps({k: {"value": v, "description": units()[k],
+                              "plausible": list(ranges[k][:2]) if ranges[k] else None,
+                              "plausible_basis": ranges[k][2] if ranges[k] else None}
+                          for k, v in defaults.items()}, indent=2))
         return 0
     width = max(map(len, defaults))
+    shown = {k: f"{r[0]:g} - {r[1]:g}" if r else "" for k, r in ranges.items()}
+    print(f"{'parameter':<{width}}  {'default':>10}  {'plausible':>13}  description [units] (docs/model.md)")
     for name, value in defaults.items():
-        print(f"{name:<{width}}  {value!s:>10}  {units()[name]}")
+        print(f"{name:<{width}}  {value!s:>10}  {shown[name]:>13}  {units()[name]}")
     return 0
 
 
@@ -104,6 +131,9 @@ def main(argv: list[str] | None = None) -> int:
     except ParameterError as exc:
         print(f"fiber: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # e.g. `fiber params | head`: the reader left, nothing is wrong
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except SimulationError as exc:
         print(f"fiber: simulation failed, no result written: {exc}", file=sys.stderr)
         return 3
