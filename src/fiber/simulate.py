@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 from . import observables as obs
+from . import plausibility
 from .desmin import Desmin
 from .mesh import build
 from .params import Params
@@ -48,6 +49,8 @@ def simulate(protocol: PassiveStretch | FixedEnd, params: Params | None = None,
     trace_row = getattr(protocol, "trace_myofibril", None) or (R + 1) // 2
     if trace_row > R:
         raise ValueError(f"protocol 'trace_myofibril': must be in 1..{R} (got {trace_row})")
+    param_warnings = plausibility.parameter_warnings(params)
+    plausibility.warn(param_warnings)
     mask = desmin.mask(R, N, params.placement_sd_links, desmin_rng)
     mesh, init = build(params, mask, protocol.sl_start_um, fiber_rng)
     solver = make_integrator(integrator, mesh, **integrator_options)
@@ -87,12 +90,15 @@ def simulate(protocol: PassiveStretch | FixedEnd, params: Params | None = None,
         bar(None)
 
     summary = recorder.summary(protocol)
+    found = plausibility.result_warnings(pd.DataFrame(recorder.rows), recorder.snapshots["sl_final_um"],
+                                         params)
+    plausibility.warn(found)
     summary.update(
         protocol=protocol.kind, seed=seed, desmin=desmin.label, desmin_fraction=desmin.fraction,
         placement=desmin.placement, n_links=int(mask.sum()),
         n_myofibrils=R, n_sarcomeres=N, integrator=integrator, wall_s=wall,
         n_steps=solver.n_steps, n_rejected=solver.n_rejected, version=__version__,
-        source_fingerprint=source_fingerprint("simulation"),
+        source_fingerprint=source_fingerprint("simulation"), warnings=param_warnings + found,
     )
     return Result(protocol=protocol, params=params, desmin=desmin, seed=seed,
                   integrator=integrator, summary=summary, version=__version__,
