@@ -58,14 +58,23 @@ def test_bad_spec_names_the_field(kwargs, field):
         RunSpec.create(**{**base, **kwargs})
 
 
-def test_run_one_equals_simulate():
+def test_a_result_file_holds_everything_to_rerun_it_bit_for_bit(tmp_path):
+    """A run file's metadata alone, as a RunSpec, gives the identical run (the workflow's contract)."""
     spec = RunSpec.create(protocol=FIXED, desmin=0.5, placement="ecm", seed=2, params=SMALL)
-    a = run_one(spec)
-    b = fiber.simulate(fiber.FixedEnd(activation_duration_s=0.1), fiber.Params(**SMALL),
-                       fiber.Desmin(fraction=0.5, placement="ecm"), seed=2)
-    assert a.summary["fixed_end_stress_kPa"] == b.summary["fixed_end_stress_kPa"]
-    pd.testing.assert_frame_equal(a.time_series, b.time_series)
-    assert run_one(spec.to_dict()).summary["n_links"] == a.summary["n_links"]
+    path = run_one(spec).to_parquet(tmp_path / "r.parquet")
+    meta = fiber.read_metadata(path)
+    again = run_one(RunSpec.create(protocol=meta["protocol"], desmin=meta["desmin"]["fraction"],
+                                   placement=meta["desmin"]["placement"], seed=meta["seed"],
+                                   params=meta["params"], integrator=meta["integrator"]))
+    back = fiber.read_result(path)
+    for name in ("time_series", "stagger", "sl_trace", "sarcomeres"):
+        pd.testing.assert_frame_equal(getattr(again, name), getattr(back, name), check_exact=True)
+    assert again.summary["n_links"] == meta["summary"]["n_links"] > 0
+    # and the spec's fields really reach the simulator: another seed or placement differs
+    other = run_one(RunSpec.create(protocol=FIXED, desmin=0.5, placement="central", seed=2, params=SMALL))
+    assert not other.sarcomeres["sl_final_um"].equals(back.sarcomeres["sl_final_um"])
+    reseeded = run_one(RunSpec.create(protocol=FIXED, desmin=0.5, placement="ecm", seed=3, params=SMALL))
+    assert not reseeded.sarcomeres["lambda_um"].equals(back.sarcomeres["lambda_um"])
 
 
 def test_run_many_parallel_matches_run_one_and_returns_tables():
