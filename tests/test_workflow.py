@@ -234,6 +234,15 @@ def test_lint_and_format_clean():
     (lambda c: c["sensitivity"].update(parameters=["n_myofibrils", "spring"]), "sensitivity.parameters[1]"),
     (lambda c: c["model"].update(desmin_modulus=3.7), "desmin_modulus"),
     (lambda c: c["protocols"]["fixed_end"].update(activation_duration_s=-1), "activation_duration_s"),
+    (lambda c: c.update(integrator="rk4"), ("'integrator'", "'rk4'", "allowed: default, paper")),
+    (lambda c: c.update(integrator=3), "integrator"),
+    (lambda c: c["figures"]["common"].update(wt_color="blackish"), "figures.common.wt_color"),
+    (lambda c: c["figures"]["fig7"]["colors"].update(ecm="#12345"), "figures.fig7.colors.ecm"),
+    (lambda c: c["figures"]["fig4"].update(dpi=0), "dpi"),
+    (lambda c: c["figures"]["fig4"].update(markersize=3), "markersize"),
+    (lambda c: c["mesh_check"].update(scales=[-0.5]), "scales"),
+    (lambda c: c["sensitivity"].update(seeds=5), "sensitivity.seeds"),
+    (lambda c: c["length_tension"].update(sl_activation_um=[1.5]), "length_tension.sl_activation_um[0]"),
 ])
 def test_bad_config_fails_before_any_job_naming_the_key(tmp_path, edit, key):
     repo = tmp_path / "repo"
@@ -242,7 +251,12 @@ def test_bad_config_fails_before_any_job_naming_the_key(tmp_path, edit, key):
                     ignore=shutil.ignore_patterns("__pycache__"))
     shutil.copy(REPO / "Snakefile", repo / "Snakefile")
     cfg = _write_config(repo, "bad.yaml", edit)
-    proc = _snakemake(repo, "-j1", "--configfile", cfg)
-    assert proc.returncode != 0
-    assert key in proc.stdout + proc.stderr
+    procs = [_snakemake(repo, "-j1", "--configfile", cfg)]
+    if "integrator" in str(key):  # the case: it used to pass a dry run
+        procs.append(_snakemake(repo, "-n", "-j1", "--configfile", cfg))
+    for p in procs:
+        assert p.returncode != 0
+        for part in (key,) if isinstance(key, str) else key:
+            assert part in p.stdout + p.stderr, p.stderr[-2000:]
+        assert "rule " not in p.stdout  # no job was scheduled
     assert not (repo / "results").exists()

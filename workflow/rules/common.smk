@@ -4,11 +4,13 @@
 # parameters the run depends on (fiber.params.relevant_fields), so editing a parameter in
 # the config reruns exactly the jobs that use it.
 
+from matplotlib.colors import is_color_like
 from snakemake.exceptions import WorkflowError
 
 import fiber
 from fiber import sensitivity as fsens
 from fiber.figures import FIG2_FIELDS
+from fiber.solvers import INTEGRATORS
 from fiber.study import RunSpec
 
 RUNS_DIR = "results/runs"
@@ -44,6 +46,11 @@ except fiber.ParameterError as exc:
     config_error("protocols.fixed_end", str(exc))
 
 INTEGRATOR = config["integrator"]
+if INTEGRATOR not in INTEGRATORS:
+    config_error(
+        "integrator",
+        f"unknown integrator {INTEGRATOR!r}; allowed: {', '.join(INTEGRATORS)}",
+    )
 N_FIXED = config["fixed_end"]["seeds"]
 SEEDS = {
     "passive": list(range(1, config["passive"]["seeds"] + 1)),
@@ -129,6 +136,18 @@ for i, s in enumerate(MESH_SCALES):
         config_error(f"mesh_check.scales[{i}]", str(exc))
 
 FIGURES = config["figures"]
+# the schema checks every style key and type; colours need matplotlib to be checked
+for name, block in FIGURES.items():
+    block = block or {}
+    colors = {k: block[k] for k in ("wt_color", "null_color") if k in block}
+    colors.update({f"colors.{k}": v for k, v in (block.get("colors") or {}).items()})
+    for key, value in colors.items():
+        if not is_color_like(value):
+            config_error(
+                f"figures.{name}.{key}",
+                f"{value!r} is not a matplotlib colour (a name such as 'black', "
+                "'#rrggbb' or a grey level such as '0.5')",
+            )
 
 
 def style(name):

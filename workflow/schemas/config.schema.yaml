@@ -41,7 +41,7 @@ definitions:
 properties:
   integrator:
     type: string
-    description: integrator name passed to fiber.simulate
+    description: integrator name passed to fiber.simulate (checked against fiber.solvers.INTEGRATORS in workflow/rules/common.smk)
   model:
     type: [object, "null"]
     description: overrides of fiber.Params fields (checked by fiber.Params.create)
