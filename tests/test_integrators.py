@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import fiber
+from fiber.solvers import make_integrator
 
 TINY = fiber.Params(n_myofibrils=3, n_sarcomeres=10)
 QUICK = fiber.FixedEnd(sl_activation_um=2.8, activation_duration_s=0.3)
@@ -54,10 +55,106 @@ def test_paper_scheme_refuses_unstable_steps():
 @pytest.mark.parametrize("bad", ["nan", "length"])
 def test_blow_up_names_time_row_and_column(bad):
     from fiber.mesh import build
-    from fiber.solvers import make_integrator
     mesh, init = build(TINY, np.ones((4, 9), bool), 2.2, np.random.default_rng(0))
     x = init.x.T.ravel().copy()
     node = 5 * mesh.nrow + 2  # row 2, column 5
     x[node] = np.nan if bad == "nan" else x[node - mesh.nrow] + 0.01
     with pytest.raises(fiber.SimulationError, match=r"t = 0.25 s, row 2, column 5"):
         make_integrator("default", mesh).check(x, 0.25)
+
+
+# --- non-finite states and blow-ups (docs/model.md N-4) -------------------------------------
+
+def _tiny_state(params=TINY, mean_sl_um=2.6):
+    from fiber.mesh import build
+    mesh, init = build(params, np.ones((params.n_myofibrils + 1, params.n_sarcomeres - 1), bool),
+                       mean_sl_um, np.random.default_rng(0))
+    return mesh, init.x.T.ravel().copy(), np.tile(init.sl, params.n_myofibrils), init.grips
+
+
+def _newton_once(mesh, x, x_hist, grips, lce_hist, lce, p_act_nN):
+    from fiber.solvers.implicit import _newton
+    n = x.size
+    return _newton(x, x_hist, grips, grips, lce_hist, lce, 1e-3, p_act_nN, mesh, np.zeros(n),
+                   np.zeros((n, mesh.nrow + 1)), 1e-8, 12)
+
+
+def test_newton_does_not_count_a_nan_update_as_converged():
+    """One NaN in the history: the residual is NaN while A/h + K stays SPD. The solve spreads
+    the NaN to every update and max(0, NaN) = 0 would pass the convergence test."""
+    from fiber.solvers.implicit import BAD_FORCE
+    mesh, x, lce, grips = _tiny_state()
+    x_hist = x.copy()
+    x_hist[5 * mesh.nrow + 2] = np.nan  # row 2, column 5
+    it, node, status = _newton_once(mesh, x, x_hist, grips, lce.copy(), lce, 50.0)
+    assert it < 0 and status == BAD_FORCE
+    assert node % mesh.nrow == 2 and node // mesh.nrow in (4, 5, 6)
+
+
+def test_newton_refuses_a_nan_contractile_history():
+    from fiber.solvers.implicit import CONVERGED
+    mesh, x, lce, grips = _tiny_state()
+    lce_hist = lce.copy()
+    q = 1 * TINY.n_sarcomeres + 3  # myofibril 2 (mesh row 2), element 3
+    lce_hist[q] = np.nan
+    it, node, status = _newton_once(mesh, x, x.copy(), grips, lce_hist, lce, 50.0)
+    assert it < 0 and status != CONVERGED
+    assert node % mesh.nrow == 2 and node // mesh.nrow in (3, 4)
+    # the same state without the NaN converges
+    mesh, x, lce, grips = _tiny_state()
+    it, _, status = _newton_once(mesh, x, x.copy(), grips, lce.copy(), lce, 50.0)
+    assert it > 0 and status == CONVERGED and np.isfinite(x).all() and np.isfinite(lce).all()
+
+
+def test_non_finite_trial_state_is_a_rejected_step():
+    """A 1 s first step overflows exp((L - m)/lambda) of a stiff passive law (lambda = 6 nm):
+    the default integrator retries with a smaller step instead of failing."""
+    mesh, x, lce, grips = _tiny_state(TINY.replace(passive_lambda_um=0.006), 2.2)
+    solver = make_integrator("default", mesh, h0_s=1.0, h_max_s=1.0)
+    solver.start_phase(0.0, x, lce, grips, (-42.5, 42.5), None)
+    solver.advance_past(0.01)
+    assert solver.n_rejected >= 1 and solver.t <= 0.25
+    assert np.isfinite(solver.x).all() and np.isfinite(solver.lce).all()
+
+
+def test_step_size_underflow_is_a_simulation_error():
+    """Desmin 40 orders stiffer than the rest leaves A/h + K numerically indefinite at every
+    step size: the run stops with time, row and column, not a bare RuntimeError."""
+    params = fiber.Params(n_myofibrils=4, n_sarcomeres=20, desmin_modulus_MPa=1e150)
+    with pytest.raises(fiber.SimulationError,
+                       match=r"step size underflow.* at t = \S+ s, row \d+, column \d+") as exc:
+        fiber.simulate(QUICK, params, fiber.Desmin(), seed=1)
+    assert 0 < exc.value.time_s < 1e-3
+    assert 0 <= exc.value.row < 6 and 0 <= exc.value.column <= 20
+
+
+def test_paper_scheme_blow_up_of_a_stiff_passive_stretch():
+    """A real run that leaves the physical range: lambda = 50 nm makes the explicit passive
+    term unstable at dt = 0.01 ms once the sarcomeres pass ~5.6 um; the default integrator
+    completes the same run."""
+    params = fiber.Params(n_myofibrils=4, n_sarcomeres=20, passive_lambda_um=0.05)
+    stretch = fiber.PassiveStretch(sl_end_um=6.0)
+    with pytest.raises(fiber.SimulationError,
+                       match=r"non-physical element length.* at t = 0\.8\d* s, row \d+, column \d+") as exc:
+        fiber.simulate(stretch, params, fiber.Desmin(), seed=1, integrator="paper")
+    assert 1 <= exc.value.row <= 4 and 1 <= exc.value.column <= 20
+    result = fiber.simulate(stretch, params, fiber.Desmin(), seed=1)
+    assert result.summary["final_mean_sl_um"] > 5.6  # the stiff tendons take part of the stretch
+    assert np.isfinite(result.time_series.stress_kPa).all()
+
+
+def test_paper_scheme_stops_on_a_non_finite_contractile_length():
+    """elastic_forces reads a NaN CE as a slack SE (max(0, NaN) = 0): it must stop the run."""
+    mesh, x, lce, grips = _tiny_state()
+    lce[2 * TINY.n_sarcomeres + 6] = np.nan  # myofibril 3 = mesh row 3, element 6
+    solver = make_integrator("paper", mesh)
+    solver.start_phase(0.0, x, lce, grips, (0.0, 0.0), 0.0)
+    with pytest.raises(fiber.SimulationError, match=r"non-finite CE length.* row 3, column 7"):
+        solver.advance_to(1e-4)
+
+
+def test_check_names_a_non_finite_contractile_length():
+    mesh, x, lce, _ = _tiny_state()
+    lce[4] = np.inf  # myofibril 1 = mesh row 1, element 4
+    with pytest.raises(fiber.SimulationError, match=r"CE length.*t = 0.5 s, row 1, column 5"):
+        make_integrator("default", mesh).check(x, 0.5, lce)

@@ -177,3 +177,18 @@ def first_bad_length(x, mesh, min_len, max_len):
             if not (min_len < length < max_len):
                 return a + nrow
     return -1
+
+
+@njit(**_JIT)
+def first_bad_contractile(lce, mesh):
+    """Flat index of the node right of the first CE whose length is not finite, or -1."""
+    nrow = mesh.nrow
+    n_el = mesh.n_elem
+    for r in range(nrow):
+        q0 = mesh.ce_row[r] * n_el
+        if q0 < 0:
+            continue
+        for e in range(n_el):
+            if not np.isfinite(lce[q0 + e]):
+                return (e + 1) * nrow + r
+    return -1

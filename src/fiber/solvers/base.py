@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import SimulationError
-from ..kernels import activation, first_bad_length
+from ..kernels import activation, first_bad_contractile, first_bad_length
 from ..mesh import Mesh
 
 # Element lengths outside this range are non-physical for any protocol here [um].
@@ -55,11 +55,28 @@ class Integrator:
         """State ``(x, lce, x')`` at a time ``t <= self.t`` of the current step."""
         return self.x, self.lce, self.velocity
 
-    def check(self, x: np.ndarray, t: float) -> None:
-        """Raise :class:`SimulationError` naming time, row and column of a blow-up."""
+    def check(self, x: np.ndarray, t: float, lce: np.ndarray | None = None) -> None:
+        """Raise :class:`SimulationError` naming time, row and column of a blow-up.
+
+        Checks that every position (and CE length, if given) is finite and every element length
+        is within ``MIN_LENGTH_UM``-``MAX_LENGTH_UM`` (docs/model.md N-4).
+        """
         bad = first_bad_length(x, self.mesh, MIN_LENGTH_UM, MAX_LENGTH_UM)
         if bad >= 0:
-            row, col = bad % self.mesh.nrow, bad // self.mesh.nrow
             what = "non-finite position" if not np.isfinite(x[bad]) else (
                 f"non-physical element length (outside {MIN_LENGTH_UM}-{MAX_LENGTH_UM} um)")
-            raise SimulationError(f"integration failed: {what} left of node", t, row, col)
+            self.fail(f"integration failed: {what} left of node", t, bad)
+        if lce is not None:
+            bad = first_bad_contractile(lce, self.mesh)
+            if bad >= 0:
+                self.fail("integration failed: non-finite CE length left of node", t, bad)
+
+    def fail(self, message: str, t: float, node: int) -> None:
+        """Raise :class:`SimulationError` at flat node index ``node``."""
+        raise SimulationError(message, t, int(node) % self.mesh.nrow, int(node) // self.mesh.nrow)
+
+    def ce_node(self, q: int) -> int:
+        """Flat index of the node right of the element of CE ``q`` (CE order: row, element)."""
+        mesh = self.mesh
+        row = int(np.flatnonzero(mesh.ce_row == q // mesh.n_elem)[0])
+        return (q % mesh.n_elem + 1) * mesh.nrow + row

@@ -19,6 +19,7 @@ from ..kernels import (
     activation,
     damping_matrix,
     elastic_forces,
+    first_bad_contractile,
     first_bad_length,
     grip_terms,
     update_contractile,
@@ -40,6 +41,9 @@ def _steps(x, lce, t, n, dt, chol, grips0, gv, t0, t_act, mesh, work, lce_old):
         lce_old[:] = lce
         update_contractile(x, lce_old, dt, p_act, mesh, lce)
         bad = first_bad_length(x, mesh, MIN_LENGTH_UM, MAX_LENGTH_UM)
+        if bad < 0:
+            # a NaN CE length would pass as a slack SE (max(0, NaN) = 0) in elastic_forces
+            bad = first_bad_contractile(lce, mesh)
         if bad >= 0:
             return t, bad
     return t, -1
@@ -71,8 +75,10 @@ class PaperIntegrator(Integrator):
             return
         ab = np.zeros((self._work.size, self.mesh.nrow + 1))
         damping_matrix(self.mesh, dt, ab)
-        if cholesky(ab) >= 0:
-            raise RuntimeError("damping matrix is not positive definite")
+        bad = cholesky(ab)
+        if bad >= 0:
+            self.fail("integration failed: damping matrix A + dt K_lin not positive definite",
+                      self.t, bad)
         self._chol, self._chol_dt = ab, dt
 
     def advance_to(self, t_end: float) -> None:
@@ -90,4 +96,4 @@ class PaperIntegrator(Integrator):
         self.n_steps += n
         self.t = t_end
         if bad >= 0:
-            self.check(self.x, t)
+            self.check(self.x, t, self.lce)  # raises: the same tests as _steps

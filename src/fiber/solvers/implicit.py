@@ -20,28 +20,67 @@ import numpy as np
 from numba import njit
 
 from ..banded import cholesky, solve
-from ..kernels import assemble_implicit, update_contractile
+from ..kernels import assemble_implicit, first_bad_contractile, update_contractile
 from .base import Integrator
+
+MIN_STEP_S = 1e-12  # a step this small after rejections means the state cannot be continued
+
+
+# Outcome of one Newton solve (_newton's third return value) and how a failure reads.
+CONVERGED, BAD_FORCE, NOT_SPD, BAD_UPDATE, NO_CONVERGENCE, BAD_CE = range(6)
+_FAILURE = {
+    BAD_FORCE: "non-finite nodal force",
+    NOT_SPD: "tangent matrix not positive definite",
+    BAD_UPDATE: "non-finite Newton update",
+    NO_CONVERGENCE: "Newton not converged (largest update)",
+    BAD_CE: "non-finite CE length left of node",
+}
+
+
+@njit(cache=True, nogil=True)
+def _first_non_finite(v):
+    for i in range(v.shape[0]):
+        if not np.isfinite(v[i]):
+            return i
+    return -1
 
 
 @njit(cache=True, nogil=True)
 def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab, tol, max_iter):
-    """Solve one implicit step in place; returns iterations used (negative on failure)."""
+    """Solve one implicit step in place.
+
+    Returns ``(iterations, node, status)``: iterations used (negative on failure), the flat
+    index of the node where it failed (or of the largest update of the last iteration) and
+    the outcome (``CONVERGED`` or the failure). A trial state is converged only if every
+    nodal force, update and CE length is finite: a NaN compares false with everything, so a
+    bare ``max`` of the updates would let it pass as a zero update (docs/model.md N-4).
+    """
+    worst = 0
     for it in range(1, max_iter + 1):
         assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab)
-        if cholesky(ab) >= 0:
-            return -it
+        bad = _first_non_finite(res)
+        if bad >= 0:
+            return -it, bad, BAD_FORCE
+        bad = cholesky(ab)
+        if bad >= 0:
+            return -it, bad, NOT_SPD
         solve(ab, res)
+        bad = _first_non_finite(res)
+        if bad >= 0:
+            return -it, bad, BAD_UPDATE
         step = 0.0
         for i in range(x.shape[0]):
             x[i] += res[i]
-            step = max(step, abs(res[i]))
-        if not np.isfinite(step):
-            return -it
+            if abs(res[i]) > step:
+                step = abs(res[i])
+                worst = i
         if step < tol:
             update_contractile(x, lce_hist, h, p_act, mesh, lce)
-            return it
-    return -max_iter
+            bad = first_bad_contractile(lce, mesh)
+            if bad >= 0:
+                return -it, bad, BAD_CE
+            return it, worst, CONVERGED
+    return -max_iter, worst, NO_CONVERGENCE
 
 
 def _divided_difference(ts: list[float], ys: list[np.ndarray]) -> np.ndarray:
@@ -124,12 +163,12 @@ class ImplicitIntegrator(Integrator):
         # predictor: extrapolate the history polynomial (a good Newton start)
         x = self._extrapolate(t_new, 1)
         lce = self._extrapolate(t_new, 2)
-        it = _newton(x, x_hist, self.grips_at(t_new), g_hist, lce_hist, lce, h_eff,
-                     self.p_active(t_new), self.mesh, self._res, self._ab,
-                     self.newton_tol, self.max_newton)
+        it, node, status = _newton(x, x_hist, self.grips_at(t_new), g_hist, lce_hist, lce, h_eff,
+                                   self.p_active(t_new), self.mesh, self._res, self._ab,
+                                   self.newton_tol, self.max_newton)
         self.n_iterations += abs(it)
-        if it < 0:
-            self._reject(h, 0.25, t_new, x)
+        if it < 0:  # a non-finite trial state is a rejected step like a diverged Newton (N-4)
+            self._reject(h, 0.25, t_new, node, _FAILURE[status])
             return
         if len(hist) == 1:
             err = 0.0  # first step of a phase: h0 is small by construction
@@ -143,10 +182,13 @@ class ImplicitIntegrator(Integrator):
             else:  # BDF2: LTE = h_eff * h (h + h_prev) / 6 * y''' = h_eff h (h + h_prev) DD3
                 scale = h_eff * h * (t_new - hist[-2][0])
             err = scale * max(np.abs(dx).max(), np.abs(dl).max() if dl.size else 0.0) / self.atol
-        if err > 1.0:
-            self._reject(h, max(0.2, 0.9 * err ** (-1.0 / (order + 1))), t_new, x)
+        if not err <= 1.0:  # NaN too
+            factor = max(0.2, 0.9 * err ** (-1.0 / (order + 1))) if err > 1.0 else 0.25
+            ex, el = np.abs(dx), np.abs(dl)
+            node = self.ce_node(int(el.argmax())) if el.size and el.max() > ex.max() else int(ex.argmax())
+            self._reject(h, factor, t_new, node, "local error estimate too large (largest)")
             return
-        self.check(x, t_new)
+        self.check(x, t_new, lce)
         self.velocity = (x - x_hist) / h_eff
         self.x, self.lce, self.t = x, lce, t_new
         hist.append((t_new, x, lce))
@@ -156,12 +198,17 @@ class ImplicitIntegrator(Integrator):
         growth = 2.0 if err == 0.0 else min(2.0, max(0.2, 0.9 * err ** (-1.0 / (order + 1))))
         self.h = min(h * growth, self.h_max)
 
-    def _reject(self, h: float, factor: float, t: float, x: np.ndarray) -> None:
+    def _reject(self, h: float, factor: float, t: float, node: int, why: str) -> None:
+        """Shrink the step after a failed attempt at time ``t``; stop once it underflows.
+
+        ``node`` (flat index) and ``why`` say where and how the attempt failed; they name the
+        location in the :class:`SimulationError` of a run that cannot continue.
+        """
         self.n_rejected += 1
         self.h = h * factor
-        if self.h < 1e-12:
-            self.check(x, t)
-            raise RuntimeError(f"step size underflow at t = {t:.6g} s")
+        if self.h < MIN_STEP_S:
+            self.fail(f"integration failed: step size underflow (h < {MIN_STEP_S:g} s), last "
+                      f"attempt: {why}", t, node)
 
     def _extrapolate(self, t: float, k: int) -> np.ndarray:
         """Lagrange extrapolation of history item ``k`` (1: x, 2: lce) to time t."""
