@@ -158,3 +158,14 @@ def test_check_names_a_non_finite_contractile_length():
     lce[4] = np.inf  # myofibril 1 = mesh row 1, element 4
     with pytest.raises(fiber.SimulationError, match=r"CE length.*t = 0.5 s, row 1, column 5"):
         make_integrator("default", mesh).check(x, 0.5, lce)
+
+
+def test_phase_end_is_not_overshot(small_params):
+    """The step before the last sample of a stretch may pass the phase end (here by 10 ms);
+    the state at the end must still be the one at the end, as in the paper scheme."""
+    runs = {name: fiber.simulate(fiber.PassiveStretch(), small_params, fiber.Desmin(fraction=0.0),
+                                 seed=3, integrator=name) for name in ("default", "paper")}
+    ref, ours = (runs[k].time_series.iloc[-1] for k in ("paper", "default"))
+    assert ours.mean_sl_um == pytest.approx(ref.mean_sl_um, abs=1e-5)
+    assert ours.stress_kPa == pytest.approx(ref.stress_kPa, rel=5e-3)
+    assert ours.mean_stagger_um == pytest.approx(ref.mean_stagger_um, rel=1e-3)

@@ -135,6 +135,14 @@ class ImplicitIntegrator(Integrator):
         return x, lce, v
 
     def advance_to(self, t_end: float) -> None:
+        if self.t - t_end > 1e-12:
+            # advance_past stepped beyond the phase end (its steps only have to reach a sample
+            # time): bring the state back to t_end by the dense output, which is what the
+            # samples between steps use, and restart the history there.
+            x, lce, v = self.sample(t_end)
+            self.x, self.lce, self.velocity, self.t = x, lce, v, t_end
+            self._hist = [(t_end, x, lce)]
+            return
         while t_end - self.t > 1e-12:
             remaining = t_end - self.t
             h = min(self.h, self.h_max)
