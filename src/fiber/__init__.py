@@ -5,12 +5,18 @@
 >>> result.summary["fixed_end_stress_kPa"]            # doctest: +SKIP
 """
 
-from .desmin import Desmin
-from .errors import ParameterError, SimulationError
-from .params import Params
-from .protocols import FixedEnd, PassiveStretch
-from .result import Result, read_metadata, read_result
-from .simulate import __version__, simulate
+# First: the kernels' numba cache must be stamped with the package fingerprint from their
+# very first decoration on (fiber.jit_cache).
+from . import jit_cache
+
+jit_cache.register()
+
+from .desmin import Desmin  # noqa: E402
+from .errors import ParameterError, SimulationError  # noqa: E402
+from .params import Params  # noqa: E402
+from .protocols import FixedEnd, PassiveStretch  # noqa: E402
+from .result import Result, read_metadata, read_result  # noqa: E402
+from .simulate import __version__, simulate  # noqa: E402
 
 __all__ = [
     "Desmin", "FixedEnd", "ParameterError", "Params", "PassiveStretch", "Result",

@@ -16,6 +16,11 @@ function reruns no simulation.
 
 The simulation fingerprint is recorded in every result file (``summary.source_fingerprint``);
 the workflow passes each rule's fingerprint as a job ``params`` value (docs/pipeline.md).
+Numba's cache of the compiled kernels is stamped with :func:`jit_fingerprint`
+(:mod:`fiber.jit_cache`).
+
+All of this relies on one layering rule, checked by tests/test_provenance.py: no simulation
+module imports a post-processing one.
 """
 
 from __future__ import annotations
@@ -37,8 +42,9 @@ NOT_IN_WORKFLOW = ("cli.py", "calibration.py")
 PARTS = ("simulation", *POSTPROCESSING)
 
 
-def _sources() -> list[str]:
-    return sorted(p.relative_to(PACKAGE_DIR).as_posix() for p in PACKAGE_DIR.rglob("*.py"))
+@cache
+def _sources() -> tuple[str, ...]:
+    return tuple(sorted(p.relative_to(PACKAGE_DIR).as_posix() for p in PACKAGE_DIR.rglob("*.py")))
 
 
 def modules(part: str) -> list[str]:
@@ -51,10 +57,31 @@ def modules(part: str) -> list[str]:
     return sorted(set(POSTPROCESSING[part]) | set(modules("simulation")))
 
 
+def _fingerprint(rels: list[str]) -> str:
+    h = hashlib.sha256()
+    for rel in rels:
+        h.update(rel.encode() + b"\0" + (PACKAGE_DIR / rel).read_bytes() + b"\0")
+    return h.hexdigest()[:16]
+
+
 @cache
 def source_fingerprint(part: str = "simulation") -> str:
     """16 hex digits of SHA-256 over the names and contents of ``modules(part)``."""
-    h = hashlib.sha256()
-    for rel in modules(part):
-        h.update(rel.encode() + b"\0" + (PACKAGE_DIR / rel).read_bytes() + b"\0")
-    return h.hexdigest()[:16]
+    return _fingerprint(modules(part))
+
+
+@cache
+def package_fingerprint() -> str:
+    """Like :func:`source_fingerprint` over every source file of the package."""
+    return _fingerprint(_sources())
+
+
+def jit_fingerprint(rel: str) -> str:
+    """The fingerprint of all code a compiled function in module ``rel`` can call.
+
+    A simulation module only calls simulation modules (compiled callees are inlined into the
+    caller's machine code, so they count); a function elsewhere gets the whole package's.
+    """
+    if rel in modules("simulation"):
+        return source_fingerprint("simulation")
+    return package_fingerprint()

@@ -1,0 +1,97 @@
+"""Results stay right after code edits: kernels recompile (fiber.jit_cache, fiber.provenance)."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+from fiber import jit_cache, provenance
+
+REPO = Path(__file__).resolve().parents[1]
+PYTHON = sys.executable
+IGNORE = shutil.ignore_patterns("results", ".snakemake", ".git", "__pycache__", "*.egg-info",
+                                ".pytest_cache", "out", "build")
+
+
+def _env(src: Path) -> dict[str, str]:
+    """Make subprocesses import the package copy under ``src``, not the installed one."""
+    return {**os.environ, "PYTHONPATH": str(src)}
+
+
+def _edit(path: Path, extra: str) -> None:
+    path.write_text(path.read_text() + extra)
+
+
+# A wrapper appended to constitutive.py rebinds the law the kernels import: twice the passive
+# tension, whatever the body of the original looks like.
+DOUBLE_PASSIVE = '''
+
+_original_passive_tension = passive_tension
+
+
+@njit(cache=True)
+def passive_tension(length_um, p_nN, m_um, lam_um):
+    pt, dpt = _original_passive_tension(length_um, p_nN, m_um, lam_um)
+    return 2.0 * pt, 2.0 * dpt
+'''
+
+RUN = """
+import json, fiber
+r = fiber.simulate(fiber.FixedEnd(sl_activation_um=2.6, activation_duration_s=0.05),
+                   fiber.Params(n_myofibrils=3, n_sarcomeres=10), fiber.Desmin(fraction=0.0), seed=1)
+print(json.dumps({"file": fiber.__file__, "stress": r.time_series["stress_kPa"].tolist()}))
+"""
+
+
+def _run_copy(src: Path) -> dict:
+    proc = subprocess.run([PYTHON, "-c", RUN], env=_env(src), capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def test_editing_a_law_recompiles_the_kernels_that_inline_it(tmp_path):
+    src = tmp_path / "src"
+    shutil.copytree(REPO / "src" / "fiber", src / "fiber", ignore=IGNORE)
+    before = _run_copy(src)  # compiles into the copy's own cache
+    assert Path(before["file"]).is_relative_to(src)
+    _edit(src / "fiber" / "constitutive.py", DOUBLE_PASSIVE)
+    after = _run_copy(src)  # kernels.py is unchanged: numba alone would load its old code
+    assert after["stress"] != before["stress"], "the kernels kept the old passive law"
+
+
+def test_package_kernels_are_stamped_other_functions_are_not(tmp_path):
+    from fiber import kernels
+    locator = kernels.elastic_forces._cache._impl.locator
+    assert isinstance(locator, jit_cache.PackageCacheLocator)
+    assert locator.get_source_stamp() == ("fiber", provenance.source_fingerprint("simulation"))
+    assert Path(locator.get_cache_path()).is_relative_to(provenance.PACKAGE_DIR)
+    (tmp_path / "elsewhere.py").write_text(
+        "from numba import njit\n\n@njit(cache=True)\ndef f(x):\n    return x\n")
+    spec = importlib.util.spec_from_file_location("elsewhere", tmp_path / "elsewhere.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    other = mod.f._cache._impl.locator
+    assert not isinstance(other, jit_cache.PackageCacheLocator)
+    assert Path(other.get_cache_path()) != Path(locator.get_cache_path())
+
+
+def test_simulation_modules_import_no_postprocessing_module():
+    # The simulation fingerprint (results, rerun triggers, the kernels' cache stamp) covers
+    # only simulation modules; that is right only while they never import the others.
+    names = [f"fiber.{m[:-3].replace('/', '.')}".removesuffix(".__init__")
+             for m in provenance.modules("simulation")]
+    code = ("import sys, importlib\n"
+            f"for n in {names!r}:\n    importlib.import_module(n)\n"
+            "print(' '.join(sorted(sys.modules)))")
+    proc = subprocess.run([PYTHON, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    loaded = set(proc.stdout.split())
+    post = {f"fiber.{m[:-3]}" for mods in provenance.POSTPROCESSING.values() for m in mods}
+    post |= {f"fiber.{m[:-3]}" for m in provenance.NOT_IN_WORKFLOW}
+    assert not loaded & post
