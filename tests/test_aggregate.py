@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pandas as pd
@@ -99,3 +100,44 @@ def test_write_table_writes_csv_and_parquet(tmp_path):
     csv, pq = A.write_table(df, tmp_path / "sub" / "t")
     pd.testing.assert_frame_equal(pd.read_csv(csv), df)
     pd.testing.assert_frame_equal(pd.read_parquet(pq), df)
+
+
+def _write_interrupted(df, stem, monkeypatch, k: int) -> bool:
+    """write_table with its (k+1)-th rename or unlink failing; True if it got that far."""
+    real = {name: getattr(os, name) for name in ("replace", "rename", "unlink")}
+    calls = [0]
+
+    def failing(name):
+        def call(*args, **kwargs):
+            calls[0] += 1
+            if calls[0] == k + 1:
+                raise OSError(f"interrupted at step {k} ({name})")
+            return real[name](*args, **kwargs)
+        return call
+
+    with monkeypatch.context() as m:
+        for name in real:
+            m.setattr(os, name, failing(name))
+        try:
+            A.write_table(df, stem)
+        except OSError:
+            return True
+    return False
+
+
+def test_write_table_never_leaves_a_pair_that_disagrees(tmp_path, monkeypatch):
+    # Interrupt the replacement of a table at each file-system step in turn: whatever is
+    # left, a present Parquet has its CSV beside it and both hold the same table.
+    old, new = pd.DataFrame({"a": [1, 2]}), pd.DataFrame({"a": [3, 4, 5]})
+    stem = tmp_path / "t"
+    csv, parquet = stem.with_suffix(".csv"), stem.with_suffix(".parquet")
+    for k in range(20):
+        A.write_table(old, stem)
+        interrupted = _write_interrupted(new, stem, monkeypatch, k)
+        if parquet.exists():
+            assert csv.exists(), f"step {k}: a Parquet without its CSV"
+            pd.testing.assert_frame_equal(pd.read_csv(csv), pd.read_parquet(parquet))
+        if not interrupted:
+            break
+    assert k >= 2 and not interrupted  # it was cut at every step, then ran through
+    pd.testing.assert_frame_equal(pd.read_parquet(parquet), new)

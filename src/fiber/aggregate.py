@@ -362,13 +362,47 @@ def tables(reduced: Sequence[dict]) -> dict[str, pd.DataFrame]:
 
 
 def write_table(df: pd.DataFrame, stem: str | os.PathLike) -> tuple[Path, Path]:
-    """Write ``stem``.csv and ``stem``.parquet (atomic renames)."""
+    """Write ``stem``.csv and ``stem``.parquet so that a crash never leaves two that disagree.
+
+    Both are written to temporary names and flushed to disk, the old pair is removed
+    (Parquet first), then the CSV and last the Parquet are renamed into place: a present
+    Parquet means a complete, matching pair; an interruption leaves a missing file (which
+    Snakemake reruns), never a new CSV beside an old Parquet.
+    """
     stem = Path(stem)
     stem.parent.mkdir(parents=True, exist_ok=True)
-    paths = stem.with_suffix(".csv"), stem.with_suffix(".parquet")
-    tmp = [p.with_name(f".{p.name}.tmp") for p in paths]
-    df.to_csv(tmp[0], index=False)
-    df.to_parquet(tmp[1], index=False)
-    for t, p in zip(tmp, paths):
-        os.replace(t, p)
-    return paths
+    csv, parquet = stem.with_suffix(".csv"), stem.with_suffix(".parquet")
+    tmp_csv, tmp_parquet = (p.with_name(f".{p.name}.tmp") for p in (csv, parquet))
+    try:
+        df.to_csv(tmp_csv, index=False)
+        df.to_parquet(tmp_parquet, index=False)
+        for t in (tmp_csv, tmp_parquet):
+            _fsync_file(t)
+        for old in (parquet, csv):
+            old.unlink(missing_ok=True)
+        _fsync_dir(stem.parent)  # the removals reach the disk before the new names do
+        os.replace(tmp_csv, csv)
+        os.replace(tmp_parquet, parquet)
+    finally:
+        for t in (tmp_csv, tmp_parquet):
+            t.unlink(missing_ok=True)
+    _fsync_dir(stem.parent)
+    return csv, parquet
+
+
+def _fsync_file(path: Path) -> None:
+    with open(path, "rb") as f:
+        os.fsync(f.fileno())
+
+
+def _fsync_dir(directory: Path) -> None:
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:  # platforms without directory handles (Windows)
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
