@@ -88,9 +88,10 @@ def test_reduce_from_result_equals_reduce_from_file(tmp_path):
         path = r.to_parquet(tmp_path / f"{study}.parquet")
         a, b = A.reduce_run({}, r), A.reduce_run({}, path)
         assert a["run"]["study"] == study and a["run"] == b["run"]
+        assert a["source_fingerprint"] == b["source_fingerprint"] == r.summary["source_fingerprint"]
         assert set(a) == set(b) and len(a) > 1
         for key in a:
-            if key != "run":
+            if key not in ("run", "source_fingerprint"):
                 pd.testing.assert_frame_equal(a[key].reset_index(drop=True), b[key].reset_index(drop=True),
                                               check_dtype=False)
 

@@ -1,4 +1,5 @@
-"""Results stay right after code edits: kernels recompile (fiber.jit_cache, fiber.provenance)."""
+"""Results stay right after code edits: kernels recompile, and runs of different code are
+never aggregated together (fiber.provenance)."""
 
 from __future__ import annotations
 
@@ -10,6 +11,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pandas as pd
+import pytest
+
+import fiber
+from fiber import aggregate as A
 from fiber import jit_cache, provenance
 
 REPO = Path(__file__).resolve().parents[1]
@@ -95,3 +101,36 @@ def test_simulation_modules_import_no_postprocessing_module():
     post = {f"fiber.{m[:-3]}" for mods in provenance.POSTPROCESSING.values() for m in mods}
     post |= {f"fiber.{m[:-3]}" for m in provenance.NOT_IN_WORKFLOW}
     assert not loaded & post
+
+
+# ------------------------------------------------------------------ mixed-code refusal
+
+def _result_file(path: Path, seed: int, code: str | None) -> Path:
+    """A result file with no tables (enough for the sensitivity study) made by ``code``."""
+    summary = {"fixed_end_stress_kPa": 100.0 + seed}
+    if code is not None:
+        summary["source_fingerprint"] = code
+    empty = pd.DataFrame()
+    r = fiber.Result(protocol=fiber.FixedEnd(), params=fiber.Params(),
+                     desmin=fiber.Desmin(fraction=1.0), seed=seed, integrator="default",
+                     summary=summary, time_series=empty, stagger=empty, sl_trace=empty,
+                     sarcomeres=empty)
+    return r.to_parquet(path)
+
+
+def test_runs_of_different_code_are_refused(tmp_path):
+    current = provenance.source_fingerprint("simulation")
+    codes = [current, current, current, "0123456789abcdef", None]
+    paths = [_result_file(tmp_path / f"seed{i}.parquet", i, c) for i, c in enumerate(codes)]
+    labels = [{"study": "sensitivity"}] * len(paths)
+    assert len(A.reduce_paths(paths[:3], labels[:3])) == 3  # one code: fine
+    with pytest.raises(A.MixedCodeError) as err:
+        A.reduce_paths(paths, labels)
+    msg = str(err.value)
+    assert "5 runs were made by 3 different versions" in msg
+    assert f"3 run(s) with {current} (the current code)" in msg
+    assert "1 run(s) with 0123456789abcdef, e.g. " + str(paths[3]) in msg
+    assert "1 run(s) with unknown (older files" in msg and str(paths[4]) in msg
+    assert "--forcerun" in msg and "allow_mixed_code=True" in msg
+    mixed = A.reduce_paths(paths, labels, allow_mixed_code=True)
+    assert [r["source_fingerprint"] for r in mixed] == [*codes[:4], "unknown"]

@@ -6,6 +6,10 @@ identified by their ``labels`` (``study``: passive | fixed-end | desmin | sensit
 length-tension | mesh, plus ``parameter``/``direction`` for sensitivity runs and
 ``mesh_scale`` for the mesh check); without labels the study follows from the protocol.
 
+Every run records which simulation code made it (``summary.source_fingerprint``, see
+:mod:`fiber.provenance`); :func:`reduce_paths` refuses runs of different code, whose tables
+would silently mix two models.
+
 Statistics: Welch's unequal-variance t-test, wild type against null, per sarcomere length,
 per Z-disk and per time point (the paper's "significantly"), and the desmin-study summary
 with attenuation = (s - s_null) / (s_wt - s_null) of the mean fixed-end stress.
@@ -24,6 +28,7 @@ import pandas as pd
 import pyarrow.parquet as pq
 from scipy import stats
 
+from .provenance import source_fingerprint
 from .result import TABLES, Result, read_metadata
 
 RUN_COLUMNS = (
@@ -35,6 +40,11 @@ RUN_COLUMNS = (
     "passive_m_um", "wall_s",
 )
 TRACE_STUDIES = ("fixed-end",)
+UNKNOWN_CODE = "unknown"  # files written before results recorded their code's fingerprint
+
+
+class MixedCodeError(ValueError):
+    """Runs made by different versions of the simulation code."""
 
 
 def condition_label(fraction: float, placement: str) -> str:
@@ -113,7 +123,8 @@ def reduce_run(labels: dict, result: Result | str | os.PathLike) -> dict[str, An
         frames = read_tables(result, _needed_tables(study)) if _needed_tables(study) else {}
     row = run_row(labels, meta)
     keys = {k: row[k] for k in ("study", "condition", "desmin_fraction", "placement", "seed")}
-    out: dict[str, Any] = {"run": row}
+    code = meta["summary"].get("source_fingerprint") or UNKNOWN_CODE
+    out: dict[str, Any] = {"run": row, "source_fingerprint": code}
     if study == "passive":
         ts = frames["time_series"].reset_index(drop=True)
         out["passive_stagger"] = pd.DataFrame({
@@ -155,16 +166,54 @@ def reduce_run(labels: dict, result: Result | str | os.PathLike) -> dict[str, An
 
 
 def reduce_paths(paths: Iterable[str | os.PathLike], labels: Iterable[dict] | None = None,
-                 n_jobs: int = 1) -> list[dict[str, Any]]:
-    """:func:`reduce_run` over result files (labels aligned with paths; default none)."""
+                 n_jobs: int = 1, allow_mixed_code: bool = False) -> list[dict[str, Any]]:
+    """:func:`reduce_run` over result files (labels aligned with paths; default none).
+
+    Raises :class:`MixedCodeError` if the runs were made by different simulation code
+    (:func:`check_same_code`); ``allow_mixed_code=True`` is for deliberately comparing runs of
+    several versions, e.g. in a notebook.
+    """
     paths = [str(p) for p in paths]
     labels = list(labels) if labels is not None else [{}] * len(paths)
     if len(labels) != len(paths):
         raise ValueError(f"{len(labels)} labels for {len(paths)} paths")
     if n_jobs == 1 or len(paths) < 8:
-        return [reduce_run(lab, p) for lab, p in zip(labels, paths)]
-    from joblib import Parallel, delayed
-    return Parallel(n_jobs=n_jobs)(delayed(reduce_run)(lab, p) for lab, p in zip(labels, paths))
+        reduced = [reduce_run(lab, p) for lab, p in zip(labels, paths)]
+    else:
+        from joblib import Parallel, delayed
+        reduced = Parallel(n_jobs=n_jobs)(delayed(reduce_run)(lab, p) for lab, p in zip(labels, paths))
+    if not allow_mixed_code:
+        check_same_code(reduced, paths)
+    return reduced
+
+
+def check_same_code(reduced: Sequence[dict], paths: Sequence[str] | None = None,
+                    n_examples: int = 3) -> None:
+    """Raise :class:`MixedCodeError` unless every reduced run has the same fingerprint.
+
+    The message counts the runs per fingerprint (files without one count as 'unknown'),
+    marks the current code's, names a few files of each other and says how to rerun them.
+    """
+    groups: dict[str, list[str]] = {}
+    for i, r in enumerate(reduced):
+        name = paths[i] if paths is not None else f"run {i}"
+        groups.setdefault(r.get("source_fingerprint", UNKNOWN_CODE), []).append(name)
+    if len(groups) < 2:
+        return
+    current = source_fingerprint("simulation")
+    lines = [f"{len(reduced)} runs were made by {len(groups)} different versions of the "
+             "simulation code (summary.source_fingerprint); tables of them would mix models:"]
+    # the current code's group first, then the largest
+    for code, names in sorted(groups.items(), key=lambda kv: (kv[0] != current, -len(kv[1]))):
+        note = (" (the current code)" if code == current else
+                " (older files that predate the fingerprint)" if code == UNKNOWN_CODE else "")
+        lines.append(f"  {len(names)} run(s) with {code}{note}, e.g. " + ", ".join(names[:n_examples]))
+    lines.append(
+        "Rerun the runs not made by the current code: in the workflow `snakemake -j2 --forcerun "
+        "<rule>` for the rules that write them (e.g. simulate_fixed_end), or delete those files "
+        "and run snakemake again. (`--rerun-triggers mtime` skips the code check that reruns "
+        "them.) To compare versions on purpose, call reduce_paths(..., allow_mixed_code=True).")
+    raise MixedCodeError("\n".join(lines))
 
 
 def _concat(reduced: Sequence[dict], key: str) -> pd.DataFrame:
