@@ -1,11 +1,12 @@
-"""Results stay right after code edits: kernels recompile, and runs of different code are
-never aggregated together (fiber.provenance)."""
+"""Results stay right after code edits: kernels recompile, the workflow reruns what an edit
+affects, and runs of different code are never aggregated together (fiber.provenance)."""
 
 from __future__ import annotations
 
 import importlib.util
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -20,6 +21,7 @@ from fiber import jit_cache, provenance
 
 REPO = Path(__file__).resolve().parents[1]
 PYTHON = sys.executable
+SNAKEMAKE = str(Path(sys.executable).parent / "snakemake")
 IGNORE = shutil.ignore_patterns("results", ".snakemake", ".git", "__pycache__", "*.egg-info",
                                 ".pytest_cache", "out", "build")
 
@@ -52,6 +54,14 @@ r = fiber.simulate(fiber.FixedEnd(sl_activation_um=2.6, activation_duration_s=0.
                    fiber.Params(n_myofibrils=3, n_sarcomeres=10), fiber.Desmin(fraction=0.0), seed=1)
 print(json.dumps({"file": fiber.__file__, "stress": r.time_series["stress_kPa"].tolist()}))
 """
+
+
+def _fingerprint(src: Path, part: str = "simulation") -> str:
+    code = f"from fiber import provenance; print(provenance.source_fingerprint({part!r}))"
+    proc = subprocess.run([PYTHON, "-c", code], env=_env(src), capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return proc.stdout.strip()
 
 
 def _run_copy(src: Path) -> dict:
@@ -134,3 +144,42 @@ def test_runs_of_different_code_are_refused(tmp_path):
     assert "--forcerun" in msg and "allow_mixed_code=True" in msg
     mixed = A.reduce_paths(paths, labels, allow_mixed_code=True)
     assert [r["source_fingerprint"] for r in mixed] == [*codes[:4], "unknown"]
+
+
+# ------------------------------------------------------------------ workflow reruns
+
+TARGETS = ("results/figures/fig2.png", "results/runs/fixed-end/null/seed1.parquet")
+
+
+def _snakemake(repo: Path, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([SNAKEMAKE, "--configfile", "config/smoke.yaml", *args, *TARGETS],
+                          cwd=repo, env=_env(repo / "src"), capture_output=True, text=True,
+                          timeout=600)
+
+
+def _dry_rules(repo: Path) -> list[str]:
+    """Rules of the jobs a dry run would execute (as in tests/test_workflow.py)."""
+    proc = _snakemake(repo, "-n", "-j1")
+    assert proc.returncode == 0, proc.stderr + proc.stdout
+    return [m.group(1) for line in (proc.stdout + proc.stderr).splitlines()
+            if (m := re.match(r"^(?:local)?rule (\w+):", line.strip()))]
+
+
+@pytest.fixture(scope="module")
+def workflow_copy(tmp_path_factory):
+    repo = tmp_path_factory.mktemp("wf") / "repo"
+    shutil.copytree(REPO, repo, ignore=IGNORE)
+    proc = _snakemake(repo, "-j2")
+    assert proc.returncode == 0, proc.stderr[-5000:]
+    meta = fiber.read_metadata(repo / TARGETS[1])
+    assert meta["summary"]["source_fingerprint"] == _fingerprint(repo / "src")  # the copy ran
+    return repo
+
+
+def test_code_edits_rerun_only_the_rules_they_affect(workflow_copy):
+    repo = workflow_copy
+    assert _dry_rules(repo) == []
+    _edit(repo / "src" / "fiber" / "figures.py", "\n# an edited figure function\n")
+    assert _dry_rules(repo) == ["fig2"]  # and no simulation
+    _edit(repo / "src" / "fiber" / "constitutive.py", "\n# an edited law\n")
+    assert sorted(_dry_rules(repo)) == ["fig2", "simulate_fixed_end"]

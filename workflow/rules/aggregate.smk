@@ -18,6 +18,7 @@ rule aggregate_passive:
     conda:
         "../envs/fiber.yaml"
     params:
+        code=fiber.provenance.source_fingerprint("aggregate"),
         labels=labels("passive"),
     script:
         "../scripts/aggregate.py"
@@ -43,6 +44,7 @@ rule aggregate_fixed_end:
     conda:
         "../envs/fiber.yaml"
     params:
+        code=fiber.provenance.source_fingerprint("aggregate"),
         labels=labels("fixed-end"),
     script:
         "../scripts/aggregate.py"
@@ -60,6 +62,7 @@ rule aggregate_stress:
     conda:
         "../envs/fiber.yaml"
     params:
+        code=fiber.provenance.source_fingerprint("aggregate"),
         labels=labels("fixed-end", "desmin"),
     script:
         "../scripts/aggregate.py"
@@ -77,6 +80,7 @@ rule aggregate_length_tension:
     conda:
         "../envs/fiber.yaml"
     params:
+        code=fiber.provenance.source_fingerprint("aggregate"),
         labels=labels("lt"),
     script:
         "../scripts/aggregate.py"
@@ -94,6 +98,7 @@ rule aggregate_mesh:
     conda:
         "../envs/fiber.yaml"
     params:
+        code=fiber.provenance.source_fingerprint("aggregate"),
         labels=labels("mesh"),
     script:
         "../scripts/aggregate.py"

@@ -12,6 +12,7 @@ rule fig2:
     conda:
         "../envs/fiber.yaml"
     params:
+        code=fiber.provenance.source_fingerprint("figures"),
         figure="fig2",
         model=fig2_model(),
         style=style("fig2"),
@@ -32,6 +33,7 @@ rule fig3:
     conda:
         "../envs/fiber.yaml"
     params:
+        code=fiber.provenance.source_fingerprint("figures"),
         figure="fig3",
         style=style("fig3"),
     script:
@@ -52,6 +54,7 @@ rule fig4:
     conda:
         "../envs/fiber.yaml"
     params:
+        code=fiber.provenance.source_fingerprint("figures"),
         figure="fig4",
         style=style("fig4"),
     script:
@@ -72,6 +75,7 @@ rule fig5:
     conda:
         "../envs/fiber.yaml"
     params:
+        code=fiber.provenance.source_fingerprint("figures"),
         figure="fig5",
         style=style("fig5"),
     script:
@@ -92,6 +96,7 @@ rule fig6:
     conda:
         "../envs/fiber.yaml"
     params:
+        code=fiber.provenance.source_fingerprint("figures"),
         figure="fig6",
         style=style("fig6"),
     script:
@@ -111,6 +116,7 @@ rule fig7:
     conda:
         "../envs/fiber.yaml"
     params:
+        code=fiber.provenance.source_fingerprint("figures"),
         figure="fig7",
         style=style("fig7"),
     script:
@@ -132,6 +138,7 @@ rule fig_length_tension:
     conda:
         "../envs/fiber.yaml"
     params:
+        code=fiber.provenance.source_fingerprint("figures"),
         figure="length_tension",
         style=style("length_tension"),
     script:

@@ -14,6 +14,7 @@ rule simulate_sensitivity:
     conda:
         "../envs/fiber.yaml"
     params:
+        code=fiber.provenance.source_fingerprint("simulation"),
         spec=spec_sensitivity,
     script:
         "../scripts/simulate.py"
@@ -37,6 +38,7 @@ rule aggregate_sensitivity:
     conda:
         "../envs/fiber.yaml"
     params:
+        code=fiber.provenance.source_fingerprint("aggregate"),
         labels=[{"study": "fixed-end"}] * len(sensitivity_baseline())
         + labels("sensitivity"),
     script:

@@ -20,6 +20,7 @@ rule simulate_passive:
     conda:
         "../envs/fiber.yaml"
     params:
+        code=fiber.provenance.source_fingerprint("simulation"),
         spec=spec_passive,
     script:
         "../scripts/simulate.py"
@@ -35,6 +36,7 @@ rule simulate_fixed_end:
     conda:
         "../envs/fiber.yaml"
     params:
+        code=fiber.provenance.source_fingerprint("simulation"),
         spec=spec_fixed_end,
     script:
         "../scripts/simulate.py"
@@ -50,6 +52,7 @@ rule simulate_desmin:
     conda:
         "../envs/fiber.yaml"
     params:
+        code=fiber.provenance.source_fingerprint("simulation"),
         spec=spec_desmin,
     script:
         "../scripts/simulate.py"
@@ -65,6 +68,7 @@ rule simulate_length_tension:
     conda:
         "../envs/fiber.yaml"
     params:
+        code=fiber.provenance.source_fingerprint("simulation"),
         spec=spec_length_tension,
     script:
         "../scripts/simulate.py"
@@ -80,6 +84,7 @@ rule simulate_mesh:
     conda:
         "../envs/fiber.yaml"
     params:
+        code=fiber.provenance.source_fingerprint("simulation"),
         spec=spec_mesh,
     script:
         "../scripts/simulate.py"

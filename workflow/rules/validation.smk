@@ -14,5 +14,7 @@ rule validation:
         f"{BENCH_DIR}/validation.tsv"
     conda:
         "../envs/fiber.yaml"
+    params:
+        code=fiber.provenance.source_fingerprint("validation"),
     script:
         "../scripts/validation.py"
