@@ -97,6 +97,14 @@ def test_package_kernels_are_stamped_other_functions_are_not(tmp_path):
     assert Path(other.get_cache_path()) != Path(locator.get_cache_path())
 
 
+def test_a_locator_override_that_bypasses_the_stamp_is_reported():
+    env = {**os.environ, "NUMBA_CACHE_LOCATOR_CLASSES": "InTreeCacheLocator"}
+    proc = subprocess.run([PYTHON, "-c", "import fiber"], env=env, capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "bypasses fiber.jit_cache.PackageCacheLocator" in proc.stderr
+
+
 def test_simulation_modules_import_no_postprocessing_module():
     # The simulation fingerprint (results, rerun triggers, the kernels' cache stamp) covers
     # only simulation modules; that is right only while they never import the others.

@@ -1,6 +1,6 @@
 """Numba's on-disk cache for the package's kernels, invalidated by any source change.
 
-Numba stamps a cached function with the content of *its own* file, yet compiles the functions
+Numba stamps a cached function with *its own* file only, yet compiles the functions
 it calls from other modules into it: after an edit of a law in ``constitutive.py`` the
 integrators in ``kernels.py``/``solvers`` would load their old machine code, with the old law,
 while the Python side used the new one. :class:`PackageCacheLocator` stamps every kernel of
@@ -10,14 +10,18 @@ cache lives is unchanged (numba's own locators decide), and functions of other p
 left alone.
 
 :func:`register` must run before the first ``@njit(cache=True)`` of the package is decorated,
-which is why ``fiber/__init__.py`` calls it first. Setting ``NUMBA_CACHE_LOCATOR_CLASSES``
-replaces numba's locator list and so bypasses this.
+which is why ``fiber/__init__.py`` calls it first. ``NUMBA_CACHE_LOCATOR_CLASSES`` replaces
+numba's locator list and so bypasses this; :func:`register` warns when it is set without it.
 """
 
 from __future__ import annotations
 
 import os
+import warnings
 
+# The same in numba 0.59 (the oldest supported) to 0.68; should they go, importing fiber
+# fails rather than silently running stale kernels.
+from numba.core import config
 from numba.core.caching import CacheImpl, _CacheLocator
 
 from . import provenance
@@ -48,7 +52,7 @@ class PackageCacheLocator(_CacheLocator):
             rel = os.path.relpath(os.path.realpath(py_file), provenance.PACKAGE_DIR)
         except ValueError:  # another drive (Windows)
             return None
-        if rel.startswith(os.pardir) or not os.path.exists(py_file):
+        if rel == os.pardir or rel.startswith(os.pardir + os.sep) or not os.path.exists(py_file):
             return None
         for other in CacheImpl._locator_classes:
             if other is cls:
@@ -63,3 +67,8 @@ def register() -> None:
     """Put :class:`PackageCacheLocator` first in numba's locator list (idempotent)."""
     if PackageCacheLocator not in CacheImpl._locator_classes:
         CacheImpl._locator_classes.insert(0, PackageCacheLocator)
+    override = getattr(config, "CACHE_LOCATOR_CLASSES", "")
+    if override and f"{__name__}.PackageCacheLocator" not in override:
+        warnings.warn(f"NUMBA_CACHE_LOCATOR_CLASSES={override!r} bypasses "
+                      f"{__name__}.PackageCacheLocator: cached fiber kernels may keep the code "
+                      "of edited modules they call", stacklevel=2)
