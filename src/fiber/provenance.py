@@ -20,7 +20,8 @@ Numba's cache of the compiled kernels is stamped with :func:`jit_fingerprint`
 (:mod:`fiber.jit_cache`).
 
 All of this relies on one layering rule, checked by tests/test_provenance.py: no simulation
-module imports a post-processing one.
+module imports a post-processing one (``study.run_many`` imports ``aggregate`` when called, to
+reduce runs it has made; that makes no result depend on it).
 """
 
 from __future__ import annotations
