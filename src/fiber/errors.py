@@ -22,7 +22,8 @@ class ParameterError(ValueError):
 
 
 class SimulationError(RuntimeError):
-    """The integration left the physical range (NaN, inf or a non-physical length)."""
+    """The integration left the physical range (NaN, inf or a non-physical length) or could not
+    continue (the step-size control of the default integrator fell below its minimum step)."""
 
     def __init__(self, message: str, time_s: float, row: int, column: int):
         super().__init__(f"{message} at t = {time_s:.6g} s, row {row}, column {column}")
