@@ -169,3 +169,22 @@ def test_phase_end_is_not_overshot(small_params):
     assert ours.mean_sl_um == pytest.approx(ref.mean_sl_um, abs=1e-5)
     assert ours.stress_kPa == pytest.approx(ref.stress_kPa, rel=5e-3)
     assert ours.mean_stagger_um == pytest.approx(ref.mean_stagger_um, rel=1e-3)
+
+
+def test_paper_scheme_names_the_node_of_a_non_finite_force():
+    """The solve spreads one NaN force to every node: the location is taken before it."""
+    mesh, x, lce, grips = _tiny_state()
+    x[6 * mesh.nrow + 3] = np.nan  # row 3, column 6
+    solver = make_integrator("paper", mesh)
+    solver.start_phase(0.0, x, lce, grips, (0.0, 0.0), None)
+    with pytest.raises(fiber.SimulationError, match="non-finite nodal force") as exc:
+        solver.advance_to(1e-4)
+    assert exc.value.row == 3 and exc.value.column in (5, 6, 7)
+
+
+@pytest.mark.parametrize("integrator", ["default", "paper"])
+def test_non_finite_mesh_constant_is_a_parameter_error(integrator):
+    """A 1 nm lambda: p_ij = tension x exp((m - SL)/lambda) = 0 x inf, from finite parameters."""
+    params = TINY.replace(passive_lambda_um=0.001)
+    with pytest.raises(fiber.ParameterError, match=r"mesh constant 'p' is not finite at row 1, element 0"):
+        fiber.simulate(fiber.PassiveStretch(), params, fiber.Desmin(), seed=1, integrator=integrator)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import SimulationError
+from ..errors import ParameterError, SimulationError
 from ..kernels import activation, first_bad_contractile, first_bad_length
 from ..mesh import Mesh
 
@@ -19,6 +19,7 @@ class Integrator:
     name = "base"
 
     def __init__(self, mesh: Mesh):
+        _check_mesh(mesh)
         self.mesh = mesh
         self.n_steps = 0
         self.n_rejected = 0
@@ -80,3 +81,23 @@ class Integrator:
         mesh = self.mesh
         row = int(np.flatnonzero(mesh.ce_row == q // mesh.n_elem)[0])
         return (q % mesh.n_elem + 1) * mesh.nrow + row
+
+
+def _check_mesh(mesh: Mesh) -> None:
+    """Refuse a mesh with a non-finite constant: finite parameters can still combine into one,
+    e.g. Eq 3's p_ij = tension x exp((m - SL)/lambda) overflows for a lambda of a few nm."""
+    arrays = {name: getattr(mesh, name) for name in mesh._fields if name != "links"}
+    arrays.update({f"links.{name}": getattr(mesh.links, name) for name in mesh.links._fields})
+    for name, value in arrays.items():
+        value = np.asarray(value)
+        if value.dtype.kind != "f":
+            continue
+        bad = np.argwhere(~np.isfinite(value))
+        if bad.size:
+            idx = [int(i) for i in bad[0]]
+            where = ("" if not idx else f" at row {idx[0]}, element {idx[1]}" if len(idx) == 2
+                     else f" at link {idx[0]}" if name.startswith("links.")
+                     else f" at row {idx[0]}" if value.shape == (mesh.nrow,) else f" at index {idx[0]}")
+            raise ParameterError(
+                f"mesh constant '{name}' is not finite{where}: the parameters overflow in the "
+                "mesh (e.g. exp((m - SL)/lambda) for a very small passive_lambda_um)")

@@ -26,14 +26,23 @@ from ..kernels import (
 )
 from .base import MAX_LENGTH_UM, MIN_LENGTH_UM, Integrator
 
+BAD_FORCE, BAD_STATE = 1, 2  # what stopped _steps
+
 
 @njit(cache=True, nogil=True)
 def _steps(x, lce, t, n, dt, chol, grips0, gv, t0, t_act, mesh, work, lce_old):
-    """Take ``n`` steps; returns (time, flat node index of a blow-up or -1)."""
+    """Take ``n`` steps; returns (time, flat node index of a blow-up or -1, what failed).
+
+    What failed: ``BAD_FORCE`` (a nodal force at time t is not finite; the solve would spread
+    it to every node) or ``BAD_STATE`` (the state after the step fails ``Integrator.check``).
+    """
     for _ in range(n):
         grips = grips0 + gv * (t - t0)
         elastic_forces(x, grips, lce, mesh, work)
         grip_terms(mesh, dt, gv, work)
+        for i in range(work.shape[0]):
+            if not np.isfinite(work[i]):
+                return t, i, BAD_FORCE
         solve(chol, work)
         x += dt * work
         t += dt
@@ -45,8 +54,8 @@ def _steps(x, lce, t, n, dt, chol, grips0, gv, t0, t_act, mesh, work, lce_old):
             # a NaN CE length would pass as a slack SE (max(0, NaN) = 0) in elastic_forces
             bad = first_bad_contractile(lce, mesh)
         if bad >= 0:
-            return t, bad
-    return t, -1
+            return t, bad, BAD_STATE
+    return t, -1, 0
 
 
 class PaperIntegrator(Integrator):
@@ -89,11 +98,13 @@ class PaperIntegrator(Integrator):
         dt = span / n
         self._factor(dt)
         t_act = -1e301 if self.t_activation is None else self.t_activation
-        t, bad = _steps(self.x, self.lce, self.t, n, dt, self._chol, self.grips0,
-                        self.grip_velocity, self.t0, t_act, self.mesh, self._work,
-                        np.empty_like(self.lce))
+        t, bad, what = _steps(self.x, self.lce, self.t, n, dt, self._chol, self.grips0,
+                              self.grip_velocity, self.t0, t_act, self.mesh, self._work,
+                              np.empty_like(self.lce))
         self.velocity = self._work.copy()
         self.n_steps += n
         self.t = t_end
-        if bad >= 0:
+        if what == BAD_FORCE:
+            self.fail("integration failed: non-finite nodal force", t, bad)
+        if what == BAD_STATE:
             self.check(self.x, t, self.lce)  # raises: the same tests as _steps
