@@ -1,6 +1,7 @@
 """The ``fiber`` command line: run, summary, params; bad input and failures."""
 
 import json
+import re
 import subprocess
 import sys
 
@@ -26,6 +27,8 @@ def test_cli_run_and_summary(tmp_path, capsys):
 
 @pytest.mark.parametrize("args, needle", [
     (["--param", "desmin_modulus_MPa=-2"], "desmin_modulus_MPa"),
+    (["--param", "desmin_modulus_MPa=inf"], "finite"),
+    (["--protocol-param", "sl_end_um=nan"], "sl_end_um"),
     (["--param", "bogus=1"], "bogus"),
     (["--desmin", "1.7"], "fraction"),
     (["--placement", "edges", "--desmin", "0.5"], "placement"),
@@ -39,16 +42,23 @@ def test_cli_rejects_bad_input_before_work(tmp_path, capsys, args, needle):
     assert not out.exists()
 
 
-def test_cli_blow_up_writes_nothing(tmp_path, capsys, monkeypatch):
-    def blow_up(*args, **kwargs):
-        raise fiber.SimulationError("integration failed: non-finite position left of node", 0.3, 2, 7)
-
-    monkeypatch.setattr("fiber.cli.simulate", blow_up)
+@pytest.mark.parametrize("args, needle", [
+    # the paper scheme's explicit passive term goes unstable when lambda is tiny
+    (["passive", "--integrator", "paper", "--param", "passive_lambda_um=0.05",
+      "--protocol-param", "sl_end_um=6.0"], "non-physical element length"),
+    # a desmin link 1e150 times too stiff: the default integrator's step size underflows
+    (["fixed-end", "--param", "desmin_modulus_MPa=1e150"], "step size underflow"),
+])
+def test_cli_blow_up_of_a_real_run_writes_nothing(tmp_path, capsys, args, needle):
     out = tmp_path / "x.parquet"
-    code = main(["run", "fixed-end", "--myofibrils", "3", "--sarcomeres", "10", "--out", str(out)])
+    code = main(["run", *args, "--myofibrils", "4", "--sarcomeres", "20", "--seed", "1",
+                 "--no-progress", "--out", str(out)])
     err = capsys.readouterr().err
-    assert code == 3 and "row 2, column 7" in err and "no result written" in err
-    assert not out.exists()
+    failure = [line for line in err.splitlines() if not line.startswith("fiber: warning:")]
+    assert code == 3 and len(failure) == 1, err
+    assert needle in failure[0] and "no result written" in failure[0]
+    assert re.search(r"at t = [0-9.e+-]+ s, row \d+, column \d+", failure[0]), failure[0]
+    assert not out.exists() and list(tmp_path.iterdir()) == []
 
 
 def test_cli_refuses_an_unstable_paper_step(tmp_path, capsys):
