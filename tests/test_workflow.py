@@ -1,13 +1,18 @@
 """End-to-end checks of the Snakemake workflow on config/smoke.yaml, in a temporary copy.
 
 One module-scoped fixture runs the whole smoke DAG once; the rerun tests then only dry-run
-edited configs against that completed copy.
+edited configs against that completed copy. Two more runs have copies of their own: the smoke
+workflow killed with kill -9 and resumed (compared with the fixture's tables), and
+config/pinned.yaml, whose validation verdicts pin the findings the full design reproduces.
+Every job imports the package from its copy's src/ (PYTHONPATH), a snapshot of the code.
 """
 
 from __future__ import annotations
 
+import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -32,9 +37,19 @@ def _copy_repo(dest: Path) -> Path:
     return dest
 
 
+def _env(cwd: Path) -> dict[str, str]:
+    """The jobs import the package from the copy's src/ (a snapshot), not from the
+    repository the venv's editable install points at, which may change while they run."""
+    env = dict(os.environ)
+    if (cwd / "src" / "fiber").is_dir():
+        env["PYTHONPATH"] = os.pathsep.join(
+            [str(cwd / "src"), *filter(None, [env.get("PYTHONPATH")])])
+    return env
+
+
 def _snakemake(cwd: Path, *args: str, timeout: float = 600) -> subprocess.CompletedProcess:
     return subprocess.run([SNAKEMAKE, *args], cwd=cwd, capture_output=True, text=True,
-                          timeout=timeout)
+                          timeout=timeout, env=_env(cwd))
 
 
 def _dry_jobs(cwd: Path, configfile: str) -> list[tuple[str, list[str]]]:
@@ -111,7 +126,6 @@ def test_every_expected_output_exists_and_is_sane(smoke):
 
     stress = pd.read_parquet(res / "tables" / "fixed_end_stress.parquet")
     assert len(stress) == 2 * n_fe + len(fr) * len(pl) * n_de
-    assert stress["fixed_end_stress_kPa"].between(1, 2000).all()
     assert pd.read_csv(res / "tables" / "fixed_end_stress.csv").shape == stress.shape
 
     summary = pd.read_parquet(res / "tables" / "desmin_summary.parquet")
@@ -148,6 +162,52 @@ def test_every_expected_output_exists_and_is_sane(smoke):
         png = res / "figures" / f"{fig}.png"
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
         assert (res / "figures" / f"{fig}.pdf").read_bytes()[:5] == b"%PDF-"
+
+
+SUMMARY_COLUMNS = ("fixed_end_stress_kPa", "fixed_end_stress_myofibril_kPa",
+                   "fixed_end_stress_total_kPa", "fixed_end_force_nN", "final_mean_stagger_um",
+                   "time_of_peak_s")
+
+
+def test_stress_table_is_the_run_files_and_obeys_the_physics(smoke):
+    """Each row of fixed_end_stress is its run file's summary, which is the peak of the
+    file's own force trace; and the numbers obey what the model must do."""
+    import fiber
+
+    repo, _ = smoke
+    res = repo / "results"
+    stress = pd.read_parquet(res / "tables" / "fixed_end_stress.parquet")
+    files = sorted((res / "runs" / "fixed-end").rglob("*.parquet"))
+    files += sorted((res / "runs" / "desmin").rglob("*.parquet"))
+    assert len(files) == len(stress)
+    key = ["study", "desmin_fraction", "placement", "seed"]
+    rows = stress.set_index(key)
+    assert rows.index.is_unique
+    for path in files:
+        r = fiber.read_result(path)
+        study = "fixed-end" if "fixed-end" in path.parts else "desmin"
+        placement = r.desmin.placement if 0 < r.desmin.fraction < 1 else ""
+        row = rows.loc[(study, r.desmin.fraction, placement, r.seed)]
+        for col in SUMMARY_COLUMNS:
+            assert row[col] == r.summary[col], (path, col)
+        act = r.time_series[r.time_series["phase"] == "activation"]
+        assert row["fixed_end_stress_myofibril_kPa"] == act["stress_myofibril_kPa"].max(), path
+        assert row["fixed_end_stress_total_kPa"] == act["stress_total_kPa"].max(), path
+        assert row["time_of_peak_s"] == act.loc[act["stress_kPa"].idxmax(), "t_activation_s"]
+
+    p_max = SMOKE["model"].get("max_contractile_stress_kPa", fiber.Params().max_contractile_stress_kPa)
+    # the paper's stress is the myofibril force over the myofibril area (docs/model.md M-13)
+    assert (stress["fixed_end_stress_kPa"] == stress["fixed_end_stress_myofibril_kPa"]).all()
+    assert (stress["fixed_end_stress_myofibril_kPa"] > 0.2 * p_max).all()
+    assert (stress["fixed_end_stress_myofibril_kPa"] < p_max).all()  # activated at 3 um
+    # the ECM carries load in parallel with the myofibrils
+    assert (stress["fixed_end_stress_total_kPa"] > stress["fixed_end_stress_myofibril_kPa"]).all()
+    fe = stress[stress["study"] == "fixed-end"].set_index(["condition", "seed"])
+    wt, null = fe.xs("wt"), fe.xs("null")
+    assert sorted(wt.index) == sorted(null.index) == list(range(1, _seeds("fixed_end") + 1))
+    # paired by seed: without desmin the myofibrils carry less and stagger more
+    assert (wt["fixed_end_stress_myofibril_kPa"] > null["fixed_end_stress_myofibril_kPa"]).all()
+    assert (null["final_mean_stagger_um"] > 2 * wt["final_mean_stagger_um"]).all()
 
 
 def test_workflow_and_run_one_give_identical_results(smoke):
@@ -215,6 +275,10 @@ def test_report_has_every_figure_with_a_caption(smoke):
     for caption in sorted((repo / "workflow" / "report").glob("fig*.rst")):
         first_words = caption.read_text().split("**")[1]  # e.g. "Figure 4."
         assert first_words in html, caption.name
+    # the validation report and its table, with their captions
+    assert '"results/validation.md": {"name": "validation.md"' in html
+    assert '"results/tables/validation.csv": {"name": "validation.csv"' in html
+    assert "<strong>Validation.</strong>" in html and "<strong>Validation table.</strong>" in html
 
 
 def test_lint_and_format_clean():
@@ -260,3 +324,109 @@ def test_bad_config_fails_before_any_job_naming_the_key(tmp_path, edit, key):
             assert part in p.stdout + p.stderr, p.stderr[-2000:]
         assert "rule " not in p.stdout  # no job was scheduled
     assert not (repo / "results").exists()
+
+
+# ---------------------------------------------------------------- interruption and corruption
+def _tables(repo: Path) -> dict[str, pd.DataFrame]:
+    tables = repo / "results" / "tables"
+    out = {p.name: pd.read_parquet(p) for p in sorted(tables.glob("*.parquet"))}
+    out["validation.csv"] = pd.read_csv(tables / "validation.csv")
+    return out
+
+
+def test_kill_and_resume_gives_the_uninterrupted_results(smoke, tmp_path):
+    """kill -9 of the whole snakemake process group mid-run, then the documented recovery
+    (snakemake --unlock, the same command again) ends with the tables of an uninterrupted run."""
+    done, _ = smoke
+    repo = _copy_repo(tmp_path / "repo")
+    cmd = [SNAKEMAKE, "-j2", "--configfile", "config/smoke.yaml"]
+    log = (tmp_path / "first.log").open("w")
+    proc = subprocess.Popen(cmd, cwd=repo, stdout=log, stderr=subprocess.STDOUT, env=_env(repo),
+                            start_new_session=True)  # its own process group, jobs included
+    runs = repo / "results" / "runs"
+    n_total = len(list((done / "results" / "runs").rglob("*.parquet")))
+    deadline = time.monotonic() + 300
+    try:
+        while len(list(runs.rglob("*.parquet"))) < 10:
+            assert proc.poll() is None, "the workflow ended before it could be interrupted"
+            assert time.monotonic() < deadline, "no run files after 300 s"
+            time.sleep(0.2)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        log.close()
+    n_before = len(list(runs.rglob("*.parquet")))
+    assert 10 <= n_before < n_total
+    assert proc.returncode == -signal.SIGKILL
+
+    # the killed run left its lock and its incomplete jobs: the same command refuses to start
+    # and says why (incomplete files first, then the lock)
+    again = _snakemake(repo, *cmd[1:])
+    text = again.stdout + again.stderr
+    assert again.returncode != 0 and ("--rerun-incomplete" in text or "--unlock" in text), text
+    # the documented recovery (README, docs/pipeline.md)
+    assert _snakemake(repo, "--unlock", "--configfile", "config/smoke.yaml").returncode == 0
+    resumed = _snakemake(repo, *cmd[1:], "--rerun-incomplete")
+    assert resumed.returncode == 0, resumed.stderr[-5000:]
+    dry = _snakemake(repo, "-n", "--configfile", "config/smoke.yaml")
+    assert "Nothing to be done" in dry.stdout + dry.stderr
+
+    # nothing half-written is left: every run file reads, no temporary file remains
+    import fiber
+
+    assert sorted(p.relative_to(repo) for p in runs.rglob("*.parquet")) == sorted(
+        p.relative_to(done) for p in (done / "results" / "runs").rglob("*.parquet"))
+    assert not list((repo / "results").rglob("*.tmp"))
+    for path in runs.rglob("*.parquet"):
+        fiber.read_result(path)
+
+    ours, theirs = _tables(repo), _tables(done)
+    assert sorted(ours) == sorted(theirs) and len(ours) > 15
+    for name, table in ours.items():
+        other = theirs[name]
+        assert list(table.columns) == list(other.columns), name
+        wall = [c for c in table.columns if c.startswith("wall_")]  # run times differ
+        pd.testing.assert_frame_equal(table.drop(columns=wall), other.drop(columns=wall),
+                                      check_exact=True, obj=name)
+    assert (repo / "results" / "tables" / "table1.md").read_text() == (
+        done / "results" / "tables" / "table1.md").read_text()
+
+
+def test_corrupt_run_file_is_named_in_the_aggregate_log(smoke, tmp_path):
+    repo = tmp_path / "repo"
+    shutil.copytree(smoke[0], repo, symlinks=True,
+                    ignore=shutil.ignore_patterns("figures", "report.html", "locks"))
+    rel = "results/runs/passive/null/seed2.parquet"
+    data = (repo / rel).read_bytes()
+    (repo / rel).write_bytes(data[: len(data) // 3])  # e.g. a copy cut short
+    target = "results/tables/passive_stagger_stats.parquet"
+    proc = _snakemake(repo, target, "-j1", "--configfile", "config/smoke.yaml")
+    assert proc.returncode != 0
+    assert re.findall(r"^(?:local)?rule (\w+):", proc.stdout + proc.stderr, re.M) == [
+        "aggregate_passive"]  # the newer (corrupt) input reruns the aggregate, nothing else
+    log = (repo / "results" / "logs" / "aggregate_passive.log").read_text()
+    assert f"{rel}: not a readable fiber result file" in log
+    assert f"rm {rel} && snakemake -j2 {rel}" in log  # what to do, with this file's path
+    assert "magic bytes" in log  # pyarrow's reason is kept
+
+
+# ---------------------------------------------------------------- pinned findings
+# What the full design (config/config.yaml) reproduces today (README "What is reproduced",
+# docs/calibration.md). config/pinned.yaml keeps the paper's mesh and protocols with fewer
+# seeds and only the runs these findings read, about 2 min on 2 cores.
+PINNED = ("1 [myofibril force]", "4 [total force]", "5a", "5c", "6a", "7a", "7b", "8",
+          "9a", "9b", "9c", "9d", "10", "11")
+
+
+def test_findings_reproduced_today_still_pass(tmp_path):
+    repo = _copy_repo(tmp_path / "repo")
+    target = "results/tables/validation.csv"
+    t0 = time.perf_counter()
+    proc = _snakemake(repo, target, "-j2", "--configfile", "config/pinned.yaml", timeout=900)
+    elapsed = time.perf_counter() - t0
+    assert proc.returncode == 0, proc.stderr[-5000:]
+    report = pd.read_csv(repo / target).set_index("id")
+    verdicts = report.loc[list(PINNED), "verdict"]
+    failed = verdicts[verdicts != "pass"]
+    assert failed.empty, "no longer reproduced:\n" + report.loc[failed.index, ["model", "tolerance"]].to_string()
+    assert elapsed < 360, f"pinned findings took {elapsed:.0f} s (budget 4 min on 2 free cores)"
