@@ -6,8 +6,16 @@ rule validation:
         unpack(lambda wildcards: validation_tables()),
         passive_runs=runs("passive"),
     output:
-        report="results/validation.md",
-        table=f"{TABLES_DIR}/validation.csv",
+        report=report(
+            "results/validation.md",
+            caption="../report/validation.rst",
+            category="Validation",
+        ),
+        table=report(
+            f"{TABLES_DIR}/validation.csv",
+            caption="../report/validation_table.rst",
+            category="Validation",
+        ),
     log:
         f"{LOGS_DIR}/validation.log",
     benchmark:
