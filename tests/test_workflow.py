@@ -305,6 +305,7 @@ def test_lint_and_format_clean():
     (lambda c: c["figures"]["fig4"].update(dpi=0), "dpi"),
     (lambda c: c["figures"]["fig4"].update(markersize=3), "markersize"),
     (lambda c: c["mesh_check"].update(scales=[-0.5]), "scales"),
+    (lambda c: c["desmin_study"].update(placements=[]), "placements"),
     (lambda c: c["sensitivity"].update(seeds=5), "sensitivity.seeds"),
     (lambda c: c["length_tension"].update(sl_activation_um=[1.5]), "length_tension.sl_activation_um[0]"),
 ])

@@ -68,10 +68,13 @@ properties:
         type: array
         items: {type: number}
         uniqueItems: true
+        minItems: 1
+        description: an empty list would leave the desmin aggregate nothing to compute; use enabled false
       placements:
         type: array
         items: {type: string}
         uniqueItems: true
+        minItems: 1
       seeds: {$ref: "#/definitions/seeds"}
   sensitivity:
     type: object
