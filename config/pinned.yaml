@@ -1,8 +1,9 @@
 # The findings the full design reproduces today, at a fraction of its cost (tests/test_workflow.py
 # pins their verdicts): the paper's 10 x 200 mesh and protocols, fewer seeds, only the desmin
 # fraction and the sensitivity / length-tension / mesh points those findings read.
-#   snakemake -j2 --configfile config/pinned.yaml results/tables/validation.csv   (~2 min)
-# Pinned: 1 [myofibril force], 4 [total force], 5a, 5c, 6a, 7a, 7b, 8, 9a-9d, 10, 11 (0.5x only).
+#   snakemake results/tables/validation.csv -j2 --configfile config/pinned.yaml   (~2 min)
+# (the target first: --configfile takes every name after it)
+# Pinned: 1 [myofibril force], 4 [total force], 5a, 5c, 6a, 7a, 7b, 8, 9a-9d, 10, 11.
 integrator: default
 model: {}
 protocols:
@@ -41,10 +42,10 @@ length_tension:
   enabled: true
   sl_activation_um: [2.2, 2.4]
   seeds: 2
-# finding 11 at 0.5x (5 x 100); the 2x mesh (20 x 400, 6-9 s a run) is left to the full design
+# finding 11 at 0.5x (5 x 100) and 2x (20 x 400, 2-5 s a run), one seed each
 mesh_check:
   enabled: true
-  scales: [0.5]
+  scales: [0.5, 2.0]
   seeds: 1
 figures:
   common:
