@@ -58,5 +58,7 @@ def test_negative_passive_stress_and_overstretch_are_flagged():
     assert "beyond the length-tension bound lt_zero_long_um = 3.9 um" in found[1]
     ts.loc[1, "stress_kPa"] = 0.3
     assert plausibility.result_warnings(ts, np.full(80, 3.0), params) == []
+    # half the fiber popped beyond overlap is the model's descending limb (3.6 um), not a fault
+    assert plausibility.result_warnings(ts, np.r_[np.full(40, 4.5), np.full(40, 2.7)], params) == []
     # a stretched passive fiber beyond overlap is the passive protocol, not a fault
     assert plausibility.result_warnings(ts[ts.phase != "activation"], sl, params) == []

@@ -17,9 +17,13 @@ import pandas as pd
 from .parameter_sets.meyer2010 import PLAUSIBLE_RANGES
 from .params import Params
 
-# A fiber in which this share of sarcomeres ends on a bound has collapsed (or overstretched)
-# as a whole; a few end sarcomeres collapsing is a finding of the model (Fig 5), not a fault.
+# A fiber in which this share of sarcomeres ends on the short bound has collapsed as a whole; a
+# few end sarcomeres collapsing is a finding of the model (Fig 5), not a fault.
 COLLAPSED_SHARE = 0.5
+# Beyond overlap, half the sarcomeres popping is what the model predicts for activation far down
+# the descending limb (3.6 um, Morgan's popping sarcomeres); nearly all of them is not: with the
+# grips held at a mean SL below 3.9 um it needs the tendons to have given way.
+OVERSTRETCHED_SHARE = 0.95
 # Passive stress below this [kPa] is compression of the whole fiber, not rounding.
 NEGATIVE_STRESS_KPA = -1e-3
 
@@ -53,10 +57,11 @@ def result_warnings(time_series: pd.DataFrame, final_sl_um: np.ndarray, params: 
         out.append(f"negative passive stress {row.stress_kPa:.3g} kPa at t = {row.t_s:.4g} s: the "
                    "passive fiber is in compression")
     sl = np.asarray(final_sl_um, float)
-    for bound, name, side in ((params.lt_zero_short_um, "lt_zero_short_um", "at or below"),
-                              (params.lt_zero_long_um, "lt_zero_long_um", "at or beyond")):
+    for bound, name, side, share in (
+            (params.lt_zero_short_um, "lt_zero_short_um", "at or below", COLLAPSED_SHARE),
+            (params.lt_zero_long_um, "lt_zero_long_um", "at or beyond", OVERSTRETCHED_SHARE)):
         at = sl <= bound + 1e-2 if side == "at or below" else sl >= bound - 1e-2
-        if at.mean() >= COLLAPSED_SHARE and "activation" in set(time_series["phase"]):
+        if at.mean() >= share and "activation" in set(time_series["phase"]):
             out.append(f"{at.mean():.0%} of sarcomeres end {side} the length-tension bound "
                        f"{name} = {bound:g} um: the fiber as a whole left the filament overlap")
     return out
