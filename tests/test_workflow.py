@@ -285,7 +285,7 @@ def test_lint_and_format_clean():
     proc = _snakemake(REPO, "--lint")
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "Congratulations" in proc.stdout + proc.stderr
-    fmt = subprocess.run([str(BIN / "snakefmt"), "--check", "Snakefile", "workflow/rules"],
+    fmt = subprocess.run([str(BIN / "snakefmt"), "--check", "workflow/Snakefile", "workflow/rules"],
                          cwd=REPO, capture_output=True, text=True)
     assert fmt.returncode == 0, fmt.stderr
 
@@ -314,7 +314,6 @@ def test_bad_config_fails_before_any_job_naming_the_key(tmp_path, edit, key):
     shutil.copytree(REPO / "config", repo / "config")
     shutil.copytree(REPO / "workflow", repo / "workflow",
                     ignore=shutil.ignore_patterns("__pycache__"))
-    shutil.copy(REPO / "Snakefile", repo / "Snakefile")
     cfg = _write_config(repo, "bad.yaml", edit)
     procs = [_snakemake(repo, "-j1", "--configfile", cfg)]
     if "integrator" in str(key):  # the case: it used to pass a dry run
@@ -360,14 +359,14 @@ def test_kill_and_resume_gives_the_uninterrupted_results(smoke, tmp_path):
     assert 10 <= n_before < n_total
     assert proc.returncode == -signal.SIGKILL
 
-    # the killed run left its lock and its incomplete jobs: the same command refuses to start
-    # and says why (incomplete files first, then the lock)
+    # the killed run left its lock: the same command refuses to start and says how to go on
     again = _snakemake(repo, *cmd[1:])
     text = again.stdout + again.stderr
-    assert again.returncode != 0 and ("--rerun-incomplete" in text or "--unlock" in text), text
-    # the documented recovery (README, docs/pipeline.md)
+    assert again.returncode != 0 and "--unlock" in text, text
+    # the documented recovery (README, docs/pipeline.md): unlock, then the same command (the
+    # default profile sets rerun-incomplete, so the jobs that were cut off run again)
     assert _snakemake(repo, "--unlock", "--configfile", "config/smoke.yaml").returncode == 0
-    resumed = _snakemake(repo, *cmd[1:], "--rerun-incomplete")
+    resumed = _snakemake(repo, *cmd[1:])
     assert resumed.returncode == 0, resumed.stderr[-5000:]
     dry = _snakemake(repo, "-n", "--configfile", "config/smoke.yaml")
     assert "Nothing to be done" in dry.stdout + dry.stderr
