@@ -10,6 +10,7 @@ import pyarrow.parquet as pq
 import pytest
 
 import fiber
+from fiber import aggregate
 from fiber.result import ResultFileError
 
 TINY = dict(n_myofibrils=3, n_sarcomeres=10)
@@ -154,6 +155,8 @@ def test_corrupt_table_pages_are_named_too(good_file, tmp_path):
     assert fiber.read_metadata(path)["seed"] == 4  # the footer is still readable
     with pytest.raises(ResultFileError, match="pages.parquet.*corrupt table data"):
         fiber.read_result(path)
+    with pytest.raises(ResultFileError, match="pages.parquet.*corrupt table data"):
+        aggregate.read_tables(path, ["time_series"])  # what the aggregate rules read
 
 
 def test_missing_file_stays_a_file_not_found_error(tmp_path):

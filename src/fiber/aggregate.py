@@ -28,8 +28,9 @@ import pandas as pd
 import pyarrow.parquet as pq
 from scipy import stats
 
+from .durable import fsync_directory, fsync_file
 from .provenance import source_fingerprint
-from .result import TABLES, Result, read_metadata
+from .result import TABLES, Result, read_metadata, result_file_errors
 
 RUN_COLUMNS = (
     "study", "condition", "protocol", "desmin_fraction", "placement", "seed", "parameter",
@@ -92,7 +93,8 @@ def read_tables(path: str | os.PathLike, tables: Sequence[str]) -> dict[str, pd.
     bad = set(tables) - set(TABLES)
     if bad:
         raise ValueError(f"unknown tables {sorted(bad)}; known: {TABLES}")
-    df = pq.read_table(path, filters=[("table", "in", list(tables))]).to_pandas()
+    with result_file_errors(path, "corrupt table data"):
+        df = pq.read_table(path, filters=[("table", "in", list(tables))]).to_pandas()
     out = {}
     for name in tables:
         part = df[df["table"] == name].drop(columns="table").dropna(axis=1, how="all")
@@ -426,32 +428,14 @@ def write_table(df: pd.DataFrame, stem: str | os.PathLike) -> tuple[Path, Path]:
         df.to_csv(tmp_csv, index=False)
         df.to_parquet(tmp_parquet, index=False)
         for t in (tmp_csv, tmp_parquet):
-            _fsync_file(t)
+            fsync_file(t)
         for old in (parquet, csv):
             old.unlink(missing_ok=True)
-        _fsync_dir(stem.parent)  # the removals reach the disk before the new names do
+        fsync_directory(stem.parent)  # the removals reach the disk before the new names do
         os.replace(tmp_csv, csv)
         os.replace(tmp_parquet, parquet)
     finally:
         for t in (tmp_csv, tmp_parquet):
             t.unlink(missing_ok=True)
-    _fsync_dir(stem.parent)
+    fsync_directory(stem.parent)
     return csv, parquet
-
-
-def _fsync_file(path: Path) -> None:
-    with open(path, "rb") as f:
-        os.fsync(f.fileno())
-
-
-def _fsync_dir(directory: Path) -> None:
-    try:
-        fd = os.open(directory, os.O_RDONLY)
-    except OSError:  # platforms without directory handles (Windows)
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)

@@ -25,6 +25,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from .desmin import Desmin
+from .durable import fsync_directory
 from .params import Params
 from .protocols import FixedEnd, PassiveStretch, protocol_from_dict
 
@@ -90,25 +91,12 @@ class Result:
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
             raise
-        _fsync_dir(path.parent)  # ... and the rename itself survives a crash
+        fsync_directory(path.parent)  # ... and the rename itself survives a crash
         return path
 
 
-def _fsync_dir(directory: Path) -> None:
-    try:
-        fd = os.open(directory, os.O_RDONLY)
-    except OSError:  # platforms without directory handles (Windows)
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
-
-
 @contextmanager
-def _reading(path: str | os.PathLike, problem: str) -> Iterator[None]:
+def result_file_errors(path: str | os.PathLike, problem: str) -> Iterator[None]:
     """Turn pyarrow's errors about a file's content into a ResultFileError naming the file;
     a missing or unreadable path stays the OSError it is."""
     try:
@@ -125,7 +113,7 @@ def read_metadata(path: str | os.PathLike) -> dict[str, Any]:
     Raises :class:`ResultFileError` if the file is not a readable fiber result (and
     FileNotFoundError if it does not exist).
     """
-    with _reading(path, "not a valid Parquet file"):
+    with result_file_errors(path, "not a valid Parquet file"):
         schema = pq.read_schema(path)
     meta = schema.metadata or {}
     if METADATA_KEY not in meta:
@@ -144,7 +132,7 @@ def read_metadata(path: str | os.PathLike) -> dict[str, Any]:
 def read_result(path: str | os.PathLike) -> Result:
     """A result file as a :class:`Result` (:class:`ResultFileError` if it is not one)."""
     meta = read_metadata(path)
-    with _reading(path, "corrupt table data"):
+    with result_file_errors(path, "corrupt table data"):
         df = pq.read_table(path).to_pandas()
     if "table" not in df.columns:
         raise ResultFileError(path, "no 'table' column")
