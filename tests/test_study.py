@@ -89,3 +89,23 @@ def test_run_many_parallel_matches_run_one_and_returns_tables():
     assert stress.loc[("wt", 2)] == direct
     assert {"passive_stagger_stats", "fixed_end_stagger_stats", "fixed_end_zdisk_stats"} <= set(tables)
     assert set(tables["passive_stagger"]["condition"]) == {"wt", "null"}
+
+
+def test_run_many_refuses_runs_of_mixed_code(monkeypatch):
+    """A source edit while workers start would give runs of two models: refused, not tabulated."""
+    from fiber import aggregate, study
+
+    specs = [RunSpec.create(protocol=FIXED, desmin=d, seed=1, params=SMALL) for d in ("wt", "null")]
+    real = study._run_reduced
+    calls = iter(["0123456789abcdef", None])
+
+    def reduced(spec):
+        out = real(spec)
+        code = next(calls)
+        if code:
+            out["source_fingerprint"] = code  # as if made before an edit
+        return out
+
+    monkeypatch.setattr(study, "_run_reduced", reduced)
+    with pytest.raises(aggregate.MixedCodeError, match="0123456789abcdef"):
+        run_many(specs, n_jobs=1, progress=False)

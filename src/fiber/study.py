@@ -154,4 +154,6 @@ def run_many(specs: list[RunSpec], n_jobs: int = -1, progress: bool = True,
     out = list(out)
     if return_results:
         return out
+    # workers import the package when they start: an edit during a long batch would mix models
+    aggregate.check_same_code(out)
     return aggregate.tables(out)
