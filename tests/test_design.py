@@ -1,0 +1,86 @@
+"""fiber.design: the runs of a configuration, the same for the workflow and a notebook."""
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+import fiber
+from fiber.design import Design, DesignError
+
+REPO = Path(__file__).resolve().parents[1]
+SMOKE = yaml.safe_load((REPO / "config" / "smoke.yaml").read_text())
+
+
+@pytest.fixture(scope="module")
+def design():
+    return Design(SMOKE)
+
+
+def test_every_run_of_the_smoke_design_once(design):
+    n = {st: len(design.paths(st)) for st in ("passive", "fixed-end", "desmin", "sensitivity", "lt", "mesh")}
+    assert n == {"passive": 4, "fixed-end": 4, "desmin": 2 * 3 * 2, "sensitivity": 2 * 2 * 2,
+                 "lt": 2 * 2 * 2, "mesh": 2 * 2 * 2}
+    # the 3.0 um length-tension point and mesh scale 1 are the fixed-end runs themselves
+    assert set(design.paths("fixed-end")) <= set(design.paths("lt"))
+    assert set(design.paths("fixed-end")) <= set(design.paths("mesh"))
+    assert len(design.runs) == sum(n.values()) - 4 - 4
+    assert "results/runs/length-tension/2.4/null/seed2.parquet" in design.runs
+    assert "results/runs/length-tension/3/null/seed2.parquet" not in design.runs
+
+
+def test_batches_are_the_seeds_of_one_condition(design):
+    batches = design.batches()
+    assert len(batches) == 18
+    assert [r.spec.seed for r in batches["desmin/0.5/ecm"]] == [1, 2]
+    assert all(r.path.startswith(f"results/runs/{b}/") for b, runs in batches.items() for r in runs)
+
+
+def test_specs_hold_what_the_run_is_and_the_study_labels(design):
+    spec = design.spec("results/runs/sensitivity/desmin_modulus_MPa/plus/seed2.parquet")
+    assert spec.params["desmin_modulus_MPa"] == pytest.approx(1.1 * fiber.Params().desmin_modulus_MPa)
+    assert spec.params["n_myofibrils"] == 4 and spec.labels == {}  # labels never reach a job
+    lt = design.spec("results/runs/length-tension/2.4/wt/seed1.parquet")
+    assert lt.protocol["sl_activation_um"] == 2.4 and lt.protocol["activation_duration_s"] == 0.3
+    labelled = design.specs("lt")
+    assert len(labelled) == len(design.paths("lt"))
+    assert {s.labels["study"] for s in labelled} == {"length-tension"}
+    sens = design.specs("sensitivity")
+    assert {(s.labels["parameter"], s.labels["direction"]) for s in sens} == {
+        (p, d) for p in SMOKE["sensitivity"]["parameters"] for d in ("plus", "minus")}
+    assert design.sensitivity_baseline() == ["results/runs/fixed-end/wt/seed1.parquet",
+                                             "results/runs/fixed-end/wt/seed2.parquet"]
+
+
+def test_a_notebook_reproduces_a_pipeline_run(design, tmp_path):
+    """The design's spec of a path is the job's spec: run_one gives that file's run."""
+    from fiber.study import run_one
+    path = "results/runs/desmin/0.1/central/seed1.parquet"
+    a = run_one(design.spec(path))
+    b = run_one(Design(SMOKE).spec(path))  # rebuilt from the config: the same spec
+    assert a.summary["fixed_end_stress_kPa"] == b.summary["fixed_end_stress_kPa"]
+    assert a.summary["n_links"] == round(0.1 * 5 * 19)
+
+
+@pytest.mark.parametrize("edit, key", [
+    (lambda c: c.update(integrator="rk4"), "integrator"),
+    (lambda c: c["desmin_study"]["fractions"].append(1.0), "desmin_study.fractions[2]"),
+    (lambda c: c["desmin_study"]["placements"].append("edge"), "desmin_study.placements[3]"),
+    (lambda c: c["sensitivity"].update(parameters=["spring"]), "sensitivity.parameters[0]"),
+    (lambda c: c["sensitivity"].update(seeds=9), "sensitivity.seeds"),
+    (lambda c: c["model"].update(n_myofibrils=1), "model"),
+    (lambda c: c["protocols"]["passive"].update(sl_end_um=2.0), "protocols.passive"),
+    (lambda c: c["length_tension"].update(sl_activation_um=[1.5]), "length_tension.sl_activation_um[0]"),
+    (lambda c: c["mesh_check"].update(scales=[0.5, 60]), "mesh_check.scales[1]"),  # 240 myofibrils
+])
+def test_bad_config_names_its_key(edit, key):
+    cfg = yaml.safe_load((REPO / "config" / "smoke.yaml").read_text())
+    edit(cfg)
+    with pytest.raises(DesignError) as info:
+        Design(cfg)
+    assert info.value.key == key and str(info.value).startswith(f"'{key}': ")
+
+
+def test_the_paper_design_from_its_file():
+    design = Design.from_yaml(REPO / "config" / "config.yaml")
+    assert len(design.runs) == 358 and len(design.batches()) == 68
