@@ -14,11 +14,11 @@ and that the run and table Parquet files equal the local run's bit for bit.
 
 Only part of the smoke DAG runs, to keep the test near two minutes on a 2-core machine: the
 passive and fixed-end run files plus one aggregate (passive_stagger_stats), i.e. 8
-simulations and 1 aggregate. Through SLURM every job pays for a SLURM step and a snakemake
+simulations in 4 batch jobs (all seeds of one condition each) and 1 aggregate. Through SLURM every job pays for a SLURM step and a snakemake
 start-up (~5-8 s on that machine); the whole 50-job smoke DAG takes about 5 minutes there
 (4 + 1 SLURM jobs with the profile as is) and gives the same tables as a local run.
-The profile's grouping bundles 10 runs per SLURM job; here --group-components sim=4 splits
-the 8 runs into two single-CPU SLURM jobs that run side by side on the 2-CPU node.
+The profile's grouping bundles 3 batch jobs per SLURM job; here --group-components sim=2
+splits the 4 batches into two single-CPU SLURM jobs that run side by side on the 2-CPU node.
 
 Skipped (with the reason) where SLURM cannot be started: FIBER_SKIP_SLURM=1, not root, the
 executor plugin missing (pip install ".[slurm]"), or neither slurmctld nor apt-get present.
@@ -51,9 +51,9 @@ TARGETS = [
     *(f"results/runs/fixed-end/{c}/seed{s}.parquet"
       for c in ("wt", "null") for s in range(1, SMOKE["fixed_end"]["seeds"] + 1)),
 ]
-# Two SLURM jobs of 4 runs each instead of the profile's one of 10 (see the docstring).
+# Two SLURM jobs of 2 batches each instead of the profile's one of 3 (see the docstring).
 # Given on the command line, group-components replaces the profile's list as a whole.
-SIM_PER_GROUP = 4
+SIM_PER_GROUP = 2
 SLURM_ARGS = [
     "--executor", "slurm", "--workflow-profile", "workflow/profiles/slurm",
     "--configfile", "config/smoke.yaml", "-j4",
@@ -213,7 +213,7 @@ def _jobcomp(state: Path) -> dict[int, dict[str, str]]:
 def test_every_job_ran_inside_a_slurm_job(slurm_run, dag_jobs):
     repo, log, state, _ = slurm_run
     n_sim = sum(1 for rule, _ in dag_jobs if rule.startswith("simulate_"))
-    assert n_sim == 8 and len(dag_jobs) == n_sim + 1, dag_jobs
+    assert n_sim == 4 and len(dag_jobs) == n_sim + 1, dag_jobs
 
     # The submit host executed nothing itself ...
     assert _executed_jobs(log, "localrule") == []

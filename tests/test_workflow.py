@@ -115,14 +115,15 @@ def test_every_expected_output_exists_and_is_sane(smoke):
     n_lt = sum(1 for x in SMOKE["length_tension"]["sl_activation_um"] if x != 3.0)
     assert counts["length-tension"] == n_lt * 2 * _seeds("length_tension")
     assert counts["mesh"] == len(SMOKE["mesh_check"]["scales"]) * 2 * _seeds("mesh_check")
-    for p in runs:  # every job has its log and benchmark
+    for p in runs:  # every batch job has its log, naming each of its runs, and a benchmark
         rel = p.relative_to(res / "runs").with_suffix("")
         rule = {"passive": "simulate_passive", "fixed-end": "simulate_fixed_end",
                 "desmin": "simulate_desmin", "sensitivity": "simulate_sensitivity",
                 "length-tension": "simulate_length_tension", "mesh": "simulate_mesh"}[rel.parts[0]]
-        sub = Path(*rel.parts[1:])
-        assert (res / "logs" / rule / sub).with_suffix(".log").stat().st_size > 0
-        assert (res / "benchmarks" / rule / sub).with_suffix(".tsv").exists()
+        batch = Path(*rel.parts[1:-1])  # all seeds of one condition are one job
+        log = (res / "logs" / rule / batch).with_suffix(".log").read_text()
+        assert f"{p.relative_to(repo)} spec" in log and "batch of" in log
+        assert (res / "benchmarks" / rule / batch).with_suffix(".tsv").exists()
 
     stress = pd.read_parquet(res / "tables" / "fixed_end_stress.parquet")
     assert len(stress) == 2 * n_fe + len(fr) * len(pl) * n_de
@@ -253,7 +254,7 @@ def test_adding_a_fraction_adds_its_jobs_and_the_aggregates(smoke):
                         lambda c: c["desmin_study"]["fractions"].append(0.25))
     jobs = _dry_jobs(repo, cfg)
     counts = pd.Series([r for r, _ in jobs]).value_counts().to_dict()
-    n = len(SMOKE["desmin_study"]["placements"]) * _seeds("desmin_study")
+    n = len(SMOKE["desmin_study"]["placements"])  # one batch job per placement, all seeds
     assert counts == {"simulate_desmin": n, "aggregate_stress": 1, "fig7": 1, "validation": 1, "all": 1}
     assert all("/0.25/" in o for r, outs in jobs if r == "simulate_desmin" for o in outs)
 

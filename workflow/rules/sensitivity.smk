@@ -3,19 +3,19 @@
 
 rule simulate_sensitivity:
     output:
-        f"{RUNS_DIR}/sensitivity/{{parameter}}/{{direction}}/seed{{seed}}.parquet",
+        batch_outputs("sensitivity", "{parameter}", "{direction}"),
     log:
-        f"{LOGS_DIR}/simulate_sensitivity/{{parameter}}/{{direction}}/seed{{seed}}.log",
+        f"{LOGS_DIR}/simulate_sensitivity/{{parameter}}/{{direction}}.log",
     benchmark:
-        f"{BENCH_DIR}/simulate_sensitivity/{{parameter}}/{{direction}}/seed{{seed}}.tsv"
+        f"{BENCH_DIR}/simulate_sensitivity/{{parameter}}/{{direction}}.tsv"
     wildcard_constraints:
-        parameter="|".join(fsens.NAMES),
+        parameter="|".join(fiber.sensitivity.NAMES),
         direction="plus|minus",
     conda:
         "../envs/fiber.yaml"
     params:
         code=fiber.provenance.source_fingerprint("simulation"),
-        spec=spec_sensitivity,
+        specs=batch_specs,
     script:
         "../scripts/simulate.py"
 

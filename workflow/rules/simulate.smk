@@ -1,9 +1,9 @@
-# One job per simulation; each writes one self-describing Parquet file (fiber.Result).
+# One job per batch: all seeds of one condition, simulated in one process (fiber.design).
+# Each run still writes its own self-describing Parquet file (fiber.Result).
 
 
 wildcard_constraints:
     condition="wt|null",
-    seed=r"\d+",
     fraction=r"0\.\d+",
     placement="random|ecm|central",
     sl=r"\d+(\.\d+)?",
@@ -12,79 +12,79 @@ wildcard_constraints:
 
 rule simulate_passive:
     output:
-        f"{RUNS_DIR}/passive/{{condition}}/seed{{seed}}.parquet",
+        batch_outputs("passive", "{condition}"),
     log:
-        f"{LOGS_DIR}/simulate_passive/{{condition}}/seed{{seed}}.log",
+        f"{LOGS_DIR}/simulate_passive/{{condition}}.log",
     benchmark:
-        f"{BENCH_DIR}/simulate_passive/{{condition}}/seed{{seed}}.tsv"
+        f"{BENCH_DIR}/simulate_passive/{{condition}}.tsv"
     conda:
         "../envs/fiber.yaml"
     params:
         code=fiber.provenance.source_fingerprint("simulation"),
-        spec=spec_passive,
+        specs=batch_specs,
     script:
         "../scripts/simulate.py"
 
 
 rule simulate_fixed_end:
     output:
-        f"{RUNS_DIR}/fixed-end/{{condition}}/seed{{seed}}.parquet",
+        batch_outputs("fixed-end", "{condition}"),
     log:
-        f"{LOGS_DIR}/simulate_fixed_end/{{condition}}/seed{{seed}}.log",
+        f"{LOGS_DIR}/simulate_fixed_end/{{condition}}.log",
     benchmark:
-        f"{BENCH_DIR}/simulate_fixed_end/{{condition}}/seed{{seed}}.tsv"
+        f"{BENCH_DIR}/simulate_fixed_end/{{condition}}.tsv"
     conda:
         "../envs/fiber.yaml"
     params:
         code=fiber.provenance.source_fingerprint("simulation"),
-        spec=spec_fixed_end,
+        specs=batch_specs,
     script:
         "../scripts/simulate.py"
 
 
 rule simulate_desmin:
     output:
-        f"{RUNS_DIR}/desmin/{{fraction}}/{{placement}}/seed{{seed}}.parquet",
+        batch_outputs("desmin", "{fraction}", "{placement}"),
     log:
-        f"{LOGS_DIR}/simulate_desmin/{{fraction}}/{{placement}}/seed{{seed}}.log",
+        f"{LOGS_DIR}/simulate_desmin/{{fraction}}/{{placement}}.log",
     benchmark:
-        f"{BENCH_DIR}/simulate_desmin/{{fraction}}/{{placement}}/seed{{seed}}.tsv"
+        f"{BENCH_DIR}/simulate_desmin/{{fraction}}/{{placement}}.tsv"
     conda:
         "../envs/fiber.yaml"
     params:
         code=fiber.provenance.source_fingerprint("simulation"),
-        spec=spec_desmin,
+        specs=batch_specs,
     script:
         "../scripts/simulate.py"
 
 
 rule simulate_length_tension:
     output:
-        f"{RUNS_DIR}/length-tension/{{sl}}/{{condition}}/seed{{seed}}.parquet",
+        batch_outputs("lt", "{sl}", "{condition}"),
     log:
-        f"{LOGS_DIR}/simulate_length_tension/{{sl}}/{{condition}}/seed{{seed}}.log",
+        f"{LOGS_DIR}/simulate_length_tension/{{sl}}/{{condition}}.log",
     benchmark:
-        f"{BENCH_DIR}/simulate_length_tension/{{sl}}/{{condition}}/seed{{seed}}.tsv"
+        f"{BENCH_DIR}/simulate_length_tension/{{sl}}/{{condition}}.tsv"
     conda:
         "../envs/fiber.yaml"
     params:
         code=fiber.provenance.source_fingerprint("simulation"),
-        spec=spec_length_tension,
+        specs=batch_specs,
     script:
         "../scripts/simulate.py"
 
 
 rule simulate_mesh:
     output:
-        f"{RUNS_DIR}/mesh/{{scale}}/{{condition}}/seed{{seed}}.parquet",
+        batch_outputs("mesh", "{scale}", "{condition}"),
     log:
-        f"{LOGS_DIR}/simulate_mesh/{{scale}}/{{condition}}/seed{{seed}}.log",
+        f"{LOGS_DIR}/simulate_mesh/{{scale}}/{{condition}}.log",
     benchmark:
-        f"{BENCH_DIR}/simulate_mesh/{{scale}}/{{condition}}/seed{{seed}}.tsv"
+        f"{BENCH_DIR}/simulate_mesh/{{scale}}/{{condition}}.tsv"
     conda:
         "../envs/fiber.yaml"
     params:
         code=fiber.provenance.source_fingerprint("simulation"),
-        spec=spec_mesh,
+        specs=batch_specs,
     script:
         "../scripts/simulate.py"

@@ -48,32 +48,34 @@ default-resources:
 
 # Sized from the benchmark: files of a full run (config/config.yaml, 10 x 200
 # mesh, results/benchmarks/<rule>/...tsv) on a 2-core machine running two jobs
-# at once: every simulation peaked at max_rss 240-300 MB (numba, numpy, pyarrow
-# dominate; the mesh itself is small) and took 2.2-18 s wall time (s); the
-# aggregates of the full run peaked at 250-330 MB and 3-17 s. Memory is about
-# 3x the peak, runtime 10x or more the longest run: exceeding either kills the
-# job, while a generous request costs little for such short jobs. Larger meshes
+# at once. A simulation job is a batch: all seeds of one condition (10 runs in
+# the full design) in one process; one 10 x 200 run peaks at max_rss 240-300 MB
+# (numba, numpy, pyarrow dominate; the mesh itself is small, and a batch holds
+# one run at a time) and takes 1-3 s at 3 um, 10-60 s activated beyond 3 um;
+# the aggregates peaked at 250-330 MB and 3-17 s. Memory is about 3x the peak,
+# runtime several times the longest batch: exceeding either kills the job,
+# while a generous request costs little for such short jobs. Larger meshes
 # (mesh_check scale 2, or a bigger model.n_sarcomeres) need more of both, hence
 # simulate_mesh's larger values; raise them when you grow the model.
 set-resources:
   simulate_passive:
     mem_mb: 1000
-    runtime: 3
+    runtime: 10
   simulate_fixed_end:
     mem_mb: 1000
-    runtime: 3
+    runtime: 10
   simulate_desmin:
     mem_mb: 1000
-    runtime: 3
+    runtime: 10
   simulate_sensitivity:
     mem_mb: 1000
-    runtime: 3
+    runtime: 10
   simulate_length_tension:
     mem_mb: 1000
-    runtime: 3
+    runtime: 60
   simulate_mesh:
     mem_mb: 2000
-    runtime: 15
+    runtime: 30
   aggregate_passive:
     mem_mb: 1000
     runtime: 5
@@ -94,15 +96,14 @@ set-resources:
     runtime: 5
 
 # ---- grouping of short jobs -------------------------------------------------
-# Every simulation is a job of seconds (about 350 of them in the full design,
-# more with extra seeds or a finer sensitivity grid), and the 13 aggregate and
-# figure jobs are as short. One SLURM job each would flood the scheduler with
-# tiny jobs whose queueing and start-up (snakemake parses the workflow in every
-# job) cost more than the work. So:
-#   - "sim": all simulation rules form one group; group-components bundles 10
-#     independent runs into one SLURM job (about 35 SLURM jobs for the full
-#     design, each a few minutes long; 4 for the 36 runs of config/smoke.yaml,
-#     which then takes 5 SLURM jobs and about 5 minutes on a busy 2-CPU node);
+# Every simulation job is a batch of seconds to a minute (68 batches of 358
+# runs in the full design), and the 13 aggregate and figure jobs are short. One
+# SLURM job each would still queue many tiny jobs whose start-up (snakemake
+# parses the workflow in every job) costs as much as the work. So:
+#   - "sim": all simulation rules form one group; group-components bundles 3
+#     independent batches into one SLURM job (23 SLURM jobs for the full
+#     design, each a few minutes long; 6 for the 18 batches of
+#     config/smoke.yaml);
 #   - "post": all aggregates and figures run together in one SLURM job once the
 #     runs they need exist.
 # cores: 1 makes each group job a single-CPU job that runs its members one after
@@ -134,7 +135,7 @@ groups:
   - fig7=post
   - fig_length_tension=post
 group-components:
-  - sim=10
+  - sim=3
   - post=20
 # (Alternative without groups: slurm-array-jobs: all submits each rule's ready
 # jobs as one SLURM job array; every run is then still its own array task.)
