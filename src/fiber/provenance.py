@@ -38,8 +38,10 @@ POSTPROCESSING: dict[str, tuple[str, ...]] = {
     "figures": ("figures.py",),
     "validation": ("validation.py", "aggregate.py"),
 }
-# Never used by the workflow's jobs: editing them reruns nothing.
-NOT_IN_WORKFLOW = ("cli.py", "calibration.py")
+# Never imported by the workflow's jobs. The CLI and the calibration study are not used by the
+# workflow at all; the design is read when Snakemake builds the DAG, and what it decides for a
+# job (its RunSpecs) is that job's params, which the params trigger already compares.
+NOT_IN_WORKFLOW = ("cli.py", "calibration.py", "design.py")
 PARTS = ("simulation", *POSTPROCESSING)
 
 

@@ -76,9 +76,20 @@ def batch_outputs(study, *keys):
     return [DESIGN.path(study, *keys, seed=s, reuse=False) for s in DESIGN.seeds[study]]
 
 
-def batch_specs(wildcards, output):
-    """The plain-dict RunSpec of every output of a batch job, in output order."""
-    return [DESIGN.spec(p).to_dict() for p in output]
+def batch_specs(study, *keys):
+    """params function: the plain-dict RunSpec of every output of a batch job, in output order.
+
+    It takes only the wildcards (Snakemake compares params of functions of the wildcards for
+    its rerun trigger), so it rebuilds the output paths from the same patterns."""
+
+    def specs(wildcards):
+        ks = [k.format(**wildcards) for k in keys]
+        paths = [
+            DESIGN.path(study, *ks, seed=s, reuse=False) for s in DESIGN.seeds[study]
+        ]
+        return [DESIGN.spec(p).to_dict() for p in paths]
+
+    return specs
 
 
 def fig2_model():

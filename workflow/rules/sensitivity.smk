@@ -15,7 +15,7 @@ rule simulate_sensitivity:
         "../envs/fiber.yaml"
     params:
         code=fiber.provenance.source_fingerprint("simulation"),
-        specs=batch_specs,
+        specs=batch_specs("sensitivity", "{parameter}", "{direction}"),
     script:
         "../scripts/simulate.py"
 

@@ -21,7 +21,7 @@ rule simulate_passive:
         "../envs/fiber.yaml"
     params:
         code=fiber.provenance.source_fingerprint("simulation"),
-        specs=batch_specs,
+        specs=batch_specs("passive", "{condition}"),
     script:
         "../scripts/simulate.py"
 
@@ -37,7 +37,7 @@ rule simulate_fixed_end:
         "../envs/fiber.yaml"
     params:
         code=fiber.provenance.source_fingerprint("simulation"),
-        specs=batch_specs,
+        specs=batch_specs("fixed-end", "{condition}"),
     script:
         "../scripts/simulate.py"
 
@@ -53,7 +53,7 @@ rule simulate_desmin:
         "../envs/fiber.yaml"
     params:
         code=fiber.provenance.source_fingerprint("simulation"),
-        specs=batch_specs,
+        specs=batch_specs("desmin", "{fraction}", "{placement}"),
     script:
         "../scripts/simulate.py"
 
@@ -69,7 +69,7 @@ rule simulate_length_tension:
         "../envs/fiber.yaml"
     params:
         code=fiber.provenance.source_fingerprint("simulation"),
-        specs=batch_specs,
+        specs=batch_specs("lt", "{sl}", "{condition}"),
     script:
         "../scripts/simulate.py"
 
@@ -85,6 +85,6 @@ rule simulate_mesh:
         "../envs/fiber.yaml"
     params:
         code=fiber.provenance.source_fingerprint("simulation"),
-        specs=batch_specs,
+        specs=batch_specs("mesh", "{scale}", "{condition}"),
     script:
         "../scripts/simulate.py"
