@@ -1,12 +1,19 @@
 """Speed and agreement of the default integrator against the paper's scheme, 10 x 200 fiber.
 
     python benchmarks/integrators.py [--repeats 5] [--skip-paper] [--out benchmarks/out/integrators.json]
+    python benchmarks/integrators.py --peer BDF [--peer-mesh 4x20] [--peer-activation-s 0.1]
 
 For each desmin condition (wild type, null) it times the default fixed-end run (stretch
 2.2 -> 3.0 um, 2.5 s activation) as the median of ``--repeats`` runs after a warm-up (JIT
 caches loaded, one core), runs the paper scheme (dt = 0.01 ms) once, and reports the speed
 ratio and the relative differences in fixed-end stress and final mean stagger. Acceptance:
 default < 1 s, ratio >= 50, stress within 0.5 %, stagger within 2 %.
+
+``--peer BDF|Radau`` instead times what a Python user would write without fiber's
+integrators: ``scipy.integrate.solve_ivp`` with the Jacobian's sparsity pattern on the same
+model and protocol (benchmarks/peer_solve_ivp.py), against the default integrator and the
+paper scheme on that protocol. It is far slower than either, so it runs on a smaller mesh and
+a shorter activation by default.
 """
 
 from __future__ import annotations
@@ -30,12 +37,54 @@ def _timed(desmin: float, integrator: str) -> tuple[float, dict]:
     return time.perf_counter() - t0, result.summary
 
 
+def peer(method: str, mesh: str, activation_s: float, out: str) -> None:
+    from peer_solve_ivp import simulate_peer
+
+    rows, n_sar = (int(v) for v in mesh.lower().split("x"))
+    params = fiber.Params(n_myofibrils=rows, n_sarcomeres=n_sar)
+    protocol = fiber.FixedEnd(activation_duration_s=activation_s)
+    fiber.simulate(protocol, params, seed=1)  # warm-up: load compiled kernels
+    report = []
+    for label, desmin in (("wild type", 1.0), ("null", 0.0)):
+        d = fiber.Desmin(fraction=desmin)
+        ours = {k: fiber.simulate(protocol, params, d, seed=1, integrator=k).summary
+                for k in ("default", "paper")}
+        p = simulate_peer(protocol, params, d, seed=1, method=method)
+        ref = ours["paper"]
+        row = dict(condition=label, mesh=mesh, activation_s=activation_s, peer=method,
+                   peer_wall_s=p["wall_s"], peer_rhs=p["n_rhs"], peer_jacobians=p["n_jacobians"],
+                   peer_lu=p["n_lu"], default_wall_s=ours["default"]["wall_s"],
+                   paper_wall_s=ref["wall_s"],
+                   peer_over_default=p["wall_s"] / ours["default"]["wall_s"],
+                   peer_stress_diff_percent=100 * (p["fixed_end_stress_kPa"] / ref["fixed_end_stress_kPa"] - 1),
+                   default_stress_diff_percent=100 * (ours["default"]["fixed_end_stress_kPa"]
+                                                      / ref["fixed_end_stress_kPa"] - 1),
+                   peer_stagger_diff_percent=100 * (p["final_mean_stagger_um"] / ref["final_mean_stagger_um"] - 1))
+        report.append(row)
+        print(json.dumps(row), flush=True)
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    Path(out).write_text(json.dumps(report, indent=2))
+    print(f"\n| condition | solve_ivp {method} [s] | default [s] | paper [s] | solve_ivp / default | "
+          "stress diff vs paper: solve_ivp, default [%] |")
+    print("|---|---|---|---|---|---|")
+    for r in report:
+        print(f"| {r['condition']} | {r['peer_wall_s']:.1f} | {r['default_wall_s']:.3f} | {r['paper_wall_s']:.1f} | "
+              f"{r['peer_over_default']:.0f}x | {r['peer_stress_diff_percent']:+.4f}, "
+              f"{r['default_stress_diff_percent']:+.4f} |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--skip-paper", action="store_true", help="time the default only")
     ap.add_argument("--out", default="benchmarks/out/integrators.json")
+    ap.add_argument("--peer", choices=("BDF", "Radau"), help="time solve_ivp instead (see above)")
+    ap.add_argument("--peer-mesh", default="4x20", help="myofibrils x sarcomeres for --peer")
+    ap.add_argument("--peer-activation-s", type=float, default=0.1)
     args = ap.parse_args()
+    if args.peer:
+        out = args.out.replace("integrators.json", f"peer_{args.peer}.json")
+        return peer(args.peer, args.peer_mesh, args.peer_activation_s, out)
 
     _timed(1.0, "default")  # warm-up: load compiled kernels
     report = []
