@@ -84,3 +84,14 @@ def test_bad_config_names_its_key(edit, key):
 def test_the_paper_design_from_its_file():
     design = Design.from_yaml(REPO / "config" / "config.yaml")
     assert len(design.runs) == 358 and len(design.batches()) == 68
+
+
+def test_the_calibration_sweeps_around_a_design(design):
+    from fiber import calibration
+
+    specs = calibration.specs(calibration.OPEN_CONSTANTS[:1], seeds=(1,), design=design)
+    assert len(specs) == 2 * len(calibration.OPEN_CONSTANTS[0].values)
+    for s in specs:
+        assert s.protocol == design.fixed_end.model_dump()  # the smoke config's 0.3 s activation
+        assert s.params["n_myofibrils"] == 4 and s.integrator == design.integrator
+    assert {s.params["ecm_sl_max_um"] for s in specs} == set(calibration.OPEN_CONSTANTS[0].values)

@@ -5,7 +5,8 @@ The paper's headline (null ~20 % below wild type) depends on constants it leaves
 range (and any pair on a grid), runs wild type and null of the same seeds at each point and
 reports the deficit ``1 - s_null / s_wt`` under both stress definitions (myofibril tendon
 force and total grip force, M-13). ``python -m fiber.calibration --out DIR`` writes
-``calibration.csv``, ``calibration_summary.csv`` and ``calibration.png``.
+``calibration.csv``, ``calibration_summary.csv`` and ``calibration.png``; ``--config
+config/config.yaml`` sweeps around the workflow's own design (fiber.design).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from pathlib import Path
 import pandas as pd
 
 from .constitutive import ecm_modulus_MPa
+from .design import Design
 from .params import Params
 from .protocols import FixedEnd
 from .study import RunSpec, run_one
@@ -59,8 +61,18 @@ OPEN_CONSTANTS: tuple[OpenConstant, ...] = (
 
 def specs(constants: Sequence[OpenConstant] = OPEN_CONSTANTS, seeds: Sequence[int] = (1, 2),
           base: dict | None = None, grid: tuple[str, str] | None = None,
-          protocol: dict | None = None) -> list[RunSpec]:
-    """Wild-type and null runs at every point of a one-at-a-time sweep (or a 2-field grid)."""
+          protocol: dict | None = None, design: Design | None = None) -> list[RunSpec]:
+    """Wild-type and null runs at every point of a one-at-a-time sweep (or a 2-field grid).
+
+    With a ``design`` (:class:`fiber.design.Design`, e.g. the pipeline's config) the sweep is
+    around its parameter set, fixed-end protocol and integrator; ``base`` and ``protocol``
+    then override those.
+    """
+    integrator = "default"
+    if design is not None:
+        base = {**design.base.model_dump(), **(base or {})}
+        protocol = protocol or design.fixed_end.model_dump()
+        integrator = design.integrator
     base = dict(base or {})
     protocol = protocol or {"kind": "fixed-end"}
     by_field = {c.field: c for c in constants}
@@ -74,7 +86,8 @@ def specs(constants: Sequence[OpenConstant] = OPEN_CONSTANTS, seeds: Sequence[in
         for desmin, seed in itertools.product(("wt", "null"), seeds):
             labels = {"point": i, "desmin": desmin, **{f"set_{k}": v for k, v in point.items()}}
             out.append(RunSpec.create(protocol=protocol, desmin=desmin, seed=seed,
-                                      params={**base, **point}, labels=labels, minimal=False))
+                                      params={**base, **point}, labels=labels, minimal=False,
+                                      integrator=integrator))
     return out
 
 
@@ -152,13 +165,16 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--myofibrils", type=int)
     ap.add_argument("--sarcomeres", type=int)
     ap.add_argument("--grid", nargs=2, metavar="FIELD", help="sweep two constants on a grid")
+    ap.add_argument("--config", help="sweep around this workflow config's parameter set and "
+                                     "fixed-end protocol (e.g. config/config.yaml)")
     args = ap.parse_args(argv)
+    design = Design.from_yaml(args.config) if args.config else None
     base = {k: v for k, v in (("n_myofibrils", args.myofibrils), ("n_sarcomeres", args.sarcomeres))
             if v is not None}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     runs = run(specs(seeds=range(1, args.seeds + 1), base=base,
-                     grid=tuple(args.grid) if args.grid else None), n_jobs=args.jobs)
+                     grid=tuple(args.grid) if args.grid else None, design=design), n_jobs=args.jobs)
     summary = deficits(runs)
     stem = "calibration_grid" if args.grid else "calibration"
     runs.to_csv(out / f"{stem}.csv", index=False)
