@@ -59,8 +59,10 @@ def _panel(ax, letter: str) -> None:
     ax.text(-0.14, 1.04, letter, transform=ax.transAxes, fontweight="bold", va="bottom")
 
 
-def _wt_null(ax, stats: pd.DataFrame, x: str, s: dict, null_dotted: bool = False) -> None:
-    """Mean +- SD of wild type and null against ``x``, asterisks where p < 0.05."""
+def _wt_null(ax, stats: pd.DataFrame, x: str, s: dict, null_dotted: bool = False,
+             from_zero: bool = False) -> None:
+    """Mean +- SD of wild type and null against ``x``, asterisks where p < 0.05; the y axis
+    starts at 0 with ``from_zero``."""
     for cond, label, marker in (("wt", "Wild type", "o"), ("null", "Desmin null", "s")):
         ax.errorbar(stats[x], stats[f"mean_{cond}"], yerr=stats[f"sd_{cond}"], label=label,
                     color=s[f"{cond}_color"], marker=marker, ms=s["marker_size"],
@@ -77,6 +79,7 @@ def _wt_null(ax, stats: pd.DataFrame, x: str, s: dict, null_dotted: bool = False
     order = sorted(range(len(names)), key=lambda i: names[i].startswith("p <"))
     # headroom above the data so the legend never covers a profile (Figs 4B, 6B peak mid-fiber)
     bottom, top = ax.get_ylim()
+    bottom = 0.0 if from_zero else bottom  # before the headroom, which is relative to it
     ax.set_ylim(bottom, bottom + 1.6 * (top - bottom))
     ax.legend([handles[i] for i in order], [names[i] for i in order], loc="upper left",
               fontsize=s["font_size"] - 1, handlelength=1.5, borderaxespad=0.2)
@@ -176,16 +179,14 @@ def _stagger_figure(course: pd.DataFrame, x: str, xlabel: str, zdisk: pd.DataFra
                     zlabel: str, s: dict):
     """(A) mean Z-disk stagger against ``x``; (B) stagger per Z-disk at the end (Figs 4, 6)."""
     fig, (a, b) = _figure(s, ncols=2)
-    _wt_null(a, course, x, s)
+    _wt_null(a, course, x, s, from_zero=True)
     a.set_xlabel(xlabel)
     a.set_ylabel("Mean Z-disk stagger (µm)")
     _panel(a, "A")
-    _wt_null(b, _every(zdisk, s["zdisk_step"]), "zdisk", s)
+    _wt_null(b, _every(zdisk, s["zdisk_step"]), "zdisk", s, from_zero=True)
     b.set_xlabel(zlabel)
     b.set_ylabel("Z-disk stagger (µm)")
     _panel(b, "B")
-    for ax in (a, b):
-        ax.set_ylim(bottom=0)
     return fig
 
 
@@ -283,10 +284,9 @@ def fig_length_tension(length_tension_stats: pd.DataFrame, style: dict | None = 
     s = _style(style)
     fig, (ax, bx) = _figure(s, ncols=2)
     st = length_tension_stats.sort_values("sl_activation_um")
-    _wt_null(ax, st, "sl_activation_um", s)
+    _wt_null(ax, st, "sl_activation_um", s, from_zero=True)
     ax.set_xlabel("Mean sarcomere length at activation (µm)")
     ax.set_ylabel("Fixed-end stress (kPa)")
-    ax.set_ylim(bottom=0)
     _panel(ax, "A")
     bx.plot(st["sl_activation_um"], st["deficit_percent"], color="black", marker="o",
             ms=s["marker_size"], lw=s["line_width"])
