@@ -164,12 +164,21 @@ def grip_terms(mesh, dt, grip_velocity, res):
 
 
 @njit(**_JIT)
+def first_non_finite(v):
+    """Index of the first entry of ``v`` that is NaN or infinite, or -1."""
+    for i in range(v.shape[0]):
+        if not np.isfinite(v[i]):
+            return i
+    return -1
+
+
+@njit(**_JIT)
 def first_bad_length(x, mesh, min_len, max_len):
     """Flat node index of the first non-finite position or element length outside the range."""
     nrow = mesh.nrow
-    for i in range(x.shape[0]):
-        if not np.isfinite(x[i]):
-            return i
+    bad = first_non_finite(x)
+    if bad >= 0:
+        return bad
     for e in range(mesh.n_elem):
         for r in range(nrow):
             a = e * nrow + r

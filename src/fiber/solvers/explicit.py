@@ -21,6 +21,7 @@ from ..kernels import (
     elastic_forces,
     first_bad_contractile,
     first_bad_length,
+    first_non_finite,
     grip_terms,
     update_contractile,
 )
@@ -40,9 +41,9 @@ def _steps(x, lce, t, n, dt, chol, grips0, gv, t0, t_act, mesh, work, lce_old):
         grips = grips0 + gv * (t - t0)
         elastic_forces(x, grips, lce, mesh, work)
         grip_terms(mesh, dt, gv, work)
-        for i in range(work.shape[0]):
-            if not np.isfinite(work[i]):
-                return t, i, BAD_FORCE
+        bad = first_non_finite(work)
+        if bad >= 0:
+            return t, bad, BAD_FORCE
         solve(chol, work)
         x += dt * work
         t += dt

@@ -20,7 +20,12 @@ import numpy as np
 from numba import njit
 
 from ..banded import cholesky, solve
-from ..kernels import assemble_implicit, first_bad_contractile, update_contractile
+from ..kernels import (
+    assemble_implicit,
+    first_bad_contractile,
+    first_non_finite,
+    update_contractile,
+)
 from .base import Integrator
 
 MIN_STEP_S = 1e-12  # a step this small after rejections means the state cannot be continued
@@ -38,14 +43,6 @@ _FAILURE = {
 
 
 @njit(cache=True, nogil=True)
-def _first_non_finite(v):
-    for i in range(v.shape[0]):
-        if not np.isfinite(v[i]):
-            return i
-    return -1
-
-
-@njit(cache=True, nogil=True)
 def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab, tol, max_iter):
     """Solve one implicit step in place.
 
@@ -58,14 +55,14 @@ def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab
     worst = 0
     for it in range(1, max_iter + 1):
         assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab)
-        bad = _first_non_finite(res)
+        bad = first_non_finite(res)
         if bad >= 0:
             return -it, bad, BAD_FORCE
         bad = cholesky(ab)
         if bad >= 0:
             return -it, bad, NOT_SPD
         solve(ab, res)
-        bad = _first_non_finite(res)
+        bad = first_non_finite(res)
         if bad >= 0:
             return -it, bad, BAD_UPDATE
         step = 0.0
