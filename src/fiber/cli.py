@@ -83,13 +83,14 @@ def _run(args) -> int:
     if not args.out.endswith(".parquet"):
         raise ParameterError(f"--out: expected a .parquet path (got {args.out!r})")
     progress = not args.no_progress and sys.stderr.isatty()
-    for message in parameter_warnings(params):  # before the work, so a long run can be stopped
+    early = parameter_warnings(params)
+    for message in early:  # before the work, so a long run can be stopped
         print(f"fiber: warning: {message}", file=sys.stderr)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PlausibilityWarning)  # printed below, one line each
         result = simulate(protocol, params, desmin, seed=args.seed, integrator=args.integrator,
                           progress=progress)
-    for message in result.summary["warnings"][len(parameter_warnings(params)):]:
+    for message in result.summary["warnings"][len(early):]:  # the result's own findings
         print(f"fiber: warning: {message}", file=sys.stderr)
     result.to_parquet(args.out)
     print(json.dumps(_summary(result.summary)))

@@ -67,7 +67,8 @@ class Design:
         self.config = config
         self.runs_dir = runs_dir
         self._validate(config)
-        self.runs: dict[str, Run] = {}
+        self.runs: dict[str, Run] = {}  # every file the design writes
+        self.members: dict[str, dict[str, dict]] = {st: {} for st in STUDIES}  # path -> labels
         self._register()
 
     @classmethod
@@ -179,7 +180,6 @@ class Design:
         self.runs[path] = Run(path=path, batch=batch, spec=spec)
 
     def _register(self) -> None:
-        self.members: dict[str, dict[str, dict]] = {st: {} for st in STUDIES}
         fe, base = self.fixed_end, self.base
         for c in CONDITIONS:
             for s in self.seeds["passive"]:
