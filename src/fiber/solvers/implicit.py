@@ -93,13 +93,15 @@ class ImplicitIntegrator(Integrator):
 
     ``atol_um`` bounds the estimated local error of every node position and CE length;
     the default keeps fixed-end stress within 0.01 % and stagger within 1 % of the paper
-    scheme (tests/test_integrators.py, benchmarks/integrators.py).
+    scheme (tests/test_integrators.py, benchmarks/integrators.py). Newton stops once its
+    largest update is below ``newton_tol_um``, 1/20 of ``atol_um`` (docs/model.md N-3): the
+    iteration error then sits far below the truncation error the step is accepted with.
     """
 
     name = "default"
 
     def __init__(self, mesh, atol_um: float = 2e-5, h0_s: float = 2e-5, h_max_s: float = 0.05,
-                 newton_tol_um: float = 1e-8, max_newton: int = 12):
+                 newton_tol_um: float = 1e-6, max_newton: int = 12):
         super().__init__(mesh)
         self.atol = atol_um
         self.h0 = h0_s
