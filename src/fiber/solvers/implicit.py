@@ -21,12 +21,14 @@ from numba import njit
 
 from ..banded import cholesky, solve
 from ..kernels import (
+    activation,
     assemble_implicit,
     first_bad_contractile,
+    first_bad_length,
     first_non_finite,
     update_contractile,
 )
-from .base import Integrator
+from .base import MAX_LENGTH_UM, MIN_LENGTH_UM, Integrator
 
 MIN_STEP_S = 1e-12  # a step this small after rejections means the state cannot be continued
 
@@ -40,6 +42,10 @@ _FAILURE = {
     NO_CONVERGENCE: "Newton not converged (largest update)",
     BAD_CE: "non-finite CE length left of node",
 }
+ERROR_TOO_LARGE = 6  # the other reason to reject an attempt
+_FAILURE[ERROR_TOO_LARGE] = "local error estimate too large (largest)"
+# Why _advance returned: target reached, or the run cannot continue.
+DONE, UNDERFLOW, BAD_STATE = range(3)
 
 
 @njit(cache=True, nogil=True)
@@ -80,12 +86,187 @@ def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab
     return -max_iter, worst, NO_CONVERGENCE
 
 
-def _divided_difference(ts: list[float], ys: list[np.ndarray]) -> np.ndarray:
-    """Highest-order divided difference of (ts, ys), vector valued."""
-    table = list(ys)
-    for level in range(1, len(ts)):
-        table = [(table[i + 1] - table[i]) / (ts[i + level] - ts[i]) for i in range(len(table) - 1)]
-    return table[0]
+@njit(cache=True, nogil=True)
+def _weights(ts, n, t, w):
+    """Lagrange weights at t of the polynomial through ts[:n] (into w[:n])."""
+    for i in range(n):
+        num = 1.0
+        den = 1.0
+        for j in range(n):
+            if j != i:
+                num *= t - ts[j]
+                den *= ts[i] - ts[j]
+        w[i] = num / den
+
+
+@njit(cache=True, nogil=True)
+def _highest_difference(ts, hist, first, new, m, out):
+    """Componentwise highest divided difference through hist[first:first + m] and ``new``
+    at times ts[:m + 1], into ``out``."""
+    tab = np.empty(m + 1)
+    for i in range(out.shape[0]):
+        for k in range(m):
+            tab[k] = hist[first + k, i]
+        tab[m] = new[i]
+        for level in range(1, m + 1):
+            for k in range(m + 1 - level):
+                tab[k] = (tab[k + 1] - tab[k]) / (ts[k + level] - ts[k])
+        out[i] = tab[0]
+
+
+@njit(cache=True, nogil=True)
+def _largest(v):
+    """(max |v|, index of its first occurrence), (0, -1) if v is empty; NaN wins."""
+    big = 0.0
+    at = -1
+    for i in range(v.shape[0]):
+        a = abs(v[i])
+        if a != a:
+            return a, i
+        if at < 0 or a > big:
+            big = a
+            at = i
+    return big, at
+
+
+@njit(cache=True, nogil=True)
+def _ce_node(q, mesh):
+    """Flat index of the node right of the element of CE ``q`` (CE order: row, element)."""
+    row = 0
+    for r in range(mesh.nrow):
+        if mesh.ce_row[r] == q // mesh.n_elem:
+            row = r
+            break
+    return (q % mesh.n_elem + 1) * mesh.nrow + row
+
+
+@njit(cache=True, nogil=True)
+def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newton, grips0, gv,
+             t0, t_act, mesh, vel, res, ab, stats, fail):
+    """Adaptive steps from the newest history point until ``t_stop``, compiled end to end.
+
+    The history ``(ht, hx, hl)[:nh]`` (oldest first, at most 3 points) holds the last accepted
+    times, positions and CE lengths and is updated in place. With ``exact`` the steps end
+    exactly at ``t_stop`` (a phase end), otherwise at the first step past it (a sample time,
+    read by dense output). ``stats`` counts steps, rejections and Newton iterations; ``t_act``
+    is NaN before activation. Returns ``(nh, h, code)``: ``DONE``, or ``UNDERFLOW`` /
+    ``BAD_STATE`` with ``fail = (time, node, reason)`` of the attempt that stops the run.
+    """
+    n = hx.shape[1]
+    n_ce = hl.shape[1]
+    x = np.empty(n)
+    x_hist = np.empty(n)
+    lce = np.empty(n_ce)
+    lce_hist = np.empty(n_ce)
+    dx = np.empty(n)
+    dl = np.empty(n_ce)
+    g_new = np.empty(2)
+    g_hist = np.empty(2)
+    w = np.empty(3)
+    ts = np.empty(4)
+    while True:
+        t_n = ht[nh - 1]
+        step = min(h, h_max)
+        if exact:
+            remaining = t_stop - t_n
+            if remaining <= 1e-12:
+                return nh, h, DONE
+            if remaining <= step:
+                step = remaining
+            elif remaining < 2.0 * step:
+                step = remaining / 2.0
+        elif t_n >= t_stop - 1e-12:
+            return nh, h, DONE
+        t_new = t_n + step
+        order = 1 if nh < 3 else 2
+        if order == 1:
+            x_hist[:] = hx[nh - 1]
+            lce_hist[:] = hl[nh - 1]
+            h_eff = step
+            for i in range(2):
+                g_hist[i] = grips0[i] + gv[i] * (t_n - t0)
+        else:
+            t_m = ht[nh - 2]
+            r = step / (t_n - t_m)
+            a1, a2 = (1 + r) ** 2 / (1 + 2 * r), -(r * r) / (1 + 2 * r)
+            h_eff = step * (1 + r) / (1 + 2 * r)
+            for i in range(n):
+                x_hist[i] = a1 * hx[nh - 1, i] + a2 * hx[nh - 2, i]
+            for i in range(n_ce):
+                lce_hist[i] = a1 * hl[nh - 1, i] + a2 * hl[nh - 2, i]
+            for i in range(2):
+                g_hist[i] = (a1 * (grips0[i] + gv[i] * (t_n - t0))
+                             + a2 * (grips0[i] + gv[i] * (t_m - t0)))
+        for i in range(2):
+            g_new[i] = grips0[i] + gv[i] * (t_new - t0)
+        # predictor: extrapolate the history polynomial (a good Newton start)
+        _weights(ht, nh, t_new, w)
+        for i in range(n):
+            v = w[0] * hx[0, i]
+            for k in range(1, nh):
+                v += w[k] * hx[k, i]
+            x[i] = v
+        for i in range(n_ce):
+            v = w[0] * hl[0, i]
+            for k in range(1, nh):
+                v += w[k] * hl[k, i]
+            lce[i] = v
+        p_act = activation(t_new - t_act, mesh.p0, mesh.tau_act) if t_act == t_act else 0.0
+        it, node, reason = _newton(x, x_hist, g_new, g_hist, lce_hist, lce, h_eff, p_act, mesh,
+                                   res, ab, newton_tol, max_newton)
+        stats[2] += abs(it)
+        accepted = it > 0
+        factor = 0.25  # after a failed Newton or a non-finite trial state (N-4)
+        err = 0.0  # first step of a phase: h0 is small by construction
+        if accepted and nh > 1:
+            m = order + 1  # points of history in the difference
+            for k in range(m):
+                ts[k] = ht[nh - m + k]
+            ts[m] = t_new
+            _highest_difference(ts, hx, nh - m, x, m, dx)
+            _highest_difference(ts, hl, nh - m, lce, m, dl)
+            if order == 1:  # backward Euler: LTE = h^2/2 y'' = h^2 DD2
+                scale = step * step
+            else:  # BDF2: LTE = h_eff * h (h + h_prev) / 6 * y''' = h_eff h (h + h_prev) DD3
+                scale = h_eff * step * (t_new - ht[nh - 2])
+            ex, ix = _largest(dx)
+            el, il = _largest(dl)
+            err = scale * max(ex, el) / atol
+            if not err <= 1.0:  # NaN too
+                accepted = False
+                if err > 1.0:
+                    factor = max(0.2, 0.9 * err ** (-1.0 / (order + 1)))
+                reason = ERROR_TOO_LARGE
+                node = _ce_node(il, mesh) if il >= 0 and el > ex else ix
+        if not accepted:
+            stats[1] += 1
+            h = step * factor
+            if h < MIN_STEP_S:
+                fail[0], fail[1], fail[2] = t_new, node, reason
+                return nh, h, UNDERFLOW
+            continue
+        bad = first_bad_length(x, mesh, MIN_LENGTH_UM, MAX_LENGTH_UM)
+        if bad < 0:
+            bad = first_bad_contractile(lce, mesh)
+        if bad >= 0:
+            fail[0], fail[1], fail[2] = t_new, bad, 0
+            ht[nh - 1], hx[nh - 1], hl[nh - 1] = t_new, x, lce  # for the error message
+            return nh, h, BAD_STATE
+        for i in range(n):
+            vel[i] = (x[i] - x_hist[i]) / h_eff
+        if nh == 3:  # drop the oldest point
+            for k in range(2):
+                ht[k] = ht[k + 1]
+                hx[k] = hx[k + 1]
+                hl[k] = hl[k + 1]
+            nh = 2
+        ht[nh] = t_new
+        hx[nh] = x
+        hl[nh] = lce
+        nh += 1
+        stats[0] += 1
+        growth = 2.0 if err == 0.0 else min(2.0, max(0.2, 0.9 * err ** (-1.0 / (order + 1))))
+        h = min(step * growth, h_max)
 
 
 class ImplicitIntegrator(Integrator):
@@ -96,6 +277,7 @@ class ImplicitIntegrator(Integrator):
     scheme (tests/test_integrators.py, benchmarks/integrators.py). Newton stops once its
     largest update is below ``newton_tol_um``, 1/20 of ``atol_um`` (docs/model.md N-3): the
     iteration error then sits far below the truncation error the step is accepted with.
+    The whole step loop between two sample times runs compiled (:func:`_advance`).
     """
 
     name = "default"
@@ -109,29 +291,29 @@ class ImplicitIntegrator(Integrator):
         self.newton_tol = newton_tol_um
         self.max_newton = max_newton
         n = mesh.nrow * (mesh.n_elem + 1)
+        n_ce = int((mesh.ce_row >= 0).sum()) * mesh.n_elem
         self._res = np.zeros(n)
         self._ab = np.zeros((n, mesh.nrow + 1))
+        self._ht = np.zeros(3)
+        self._hx = np.zeros((3, n))
+        self._hl = np.zeros((3, n_ce))
+        self._nh = 0
+        self._vel = np.zeros(n)
+        self._stats = np.zeros(3, np.int64)
+        self._fail = np.zeros(3)
 
     def start_phase(self, t0, x, lce, grips, grip_velocity, t_activation):
         super().start_phase(t0, x, lce, grips, grip_velocity, t_activation)
-        self._hist = [(t0, self.x.copy(), self.lce.copy())]  # newest last, at most 3
+        self._restart(t0, self.x, self.lce)
         self.h = self.h0
 
-    def advance_past(self, t: float) -> None:
-        while self.t < t - 1e-12:
-            self._attempt(min(self.h, self.h_max))
+    def _restart(self, t, x, lce):
+        """Start the step history afresh at one point."""
+        self._ht[0], self._hx[0], self._hl[0] = t, x, lce
+        self._nh = 1
 
-    def sample(self, t: float):
-        """Dense output: the quadratic through the last three steps (the BDF2 interpolant)."""
-        if abs(t - self.t) <= 1e-12 or len(self._hist) < 2:
-            return self.x, self.lce, self.velocity
-        pts = self._hist
-        ts = [p[0] for p in pts]
-        w, dw = _lagrange_weights(ts, t)
-        x = sum(wi * p[1] for wi, p in zip(w, pts))
-        lce = sum(wi * p[2] for wi, p in zip(w, pts))
-        v = sum(wi * p[1] for wi, p in zip(dw, pts))
-        return x, lce, v
+    def advance_past(self, t: float) -> None:
+        self._run(t, False)
 
     def advance_to(self, t_end: float) -> None:
         if self.t - t_end > 1e-12:
@@ -140,93 +322,44 @@ class ImplicitIntegrator(Integrator):
             # samples between steps use, and restart the history there.
             x, lce, v = self.sample(t_end)
             self.x, self.lce, self.velocity, self.t = x, lce, v, t_end
-            self._hist = [(t_end, x, lce)]
+            self._restart(t_end, x, lce)
             return
-        while t_end - self.t > 1e-12:
-            remaining = t_end - self.t
-            h = min(self.h, self.h_max)
-            if remaining <= h:
-                h = remaining
-            elif remaining < 2.0 * h:
-                h = remaining / 2.0
-            self._attempt(h)
+        self._run(t_end, True)
         self.t = t_end
 
-    def _attempt(self, h: float) -> None:
-        hist = self._hist
-        t_n, x_n, lce_n = hist[-1]
-        t_new = t_n + h
-        order = 1 if len(hist) < 3 else 2
-        if order == 1:
-            x_hist, lce_hist, h_eff = x_n, lce_n, h
-            g_hist = self.grips_at(t_n)
-        else:
-            t_m, x_m, lce_m = hist[-2]
-            w = h / (t_n - t_m)
-            a1, a2 = (1 + w) ** 2 / (1 + 2 * w), -(w * w) / (1 + 2 * w)
-            h_eff = h * (1 + w) / (1 + 2 * w)
-            x_hist, lce_hist = a1 * x_n + a2 * x_m, a1 * lce_n + a2 * lce_m
-            g_hist = a1 * self.grips_at(t_n) + a2 * self.grips_at(t_m)
-        # predictor: extrapolate the history polynomial (a good Newton start)
-        x = self._extrapolate(t_new, 1)
-        lce = self._extrapolate(t_new, 2)
-        it, node, status = _newton(x, x_hist, self.grips_at(t_new), g_hist, lce_hist, lce, h_eff,
-                                   self.p_active(t_new), self.mesh, self._res, self._ab,
-                                   self.newton_tol, self.max_newton)
-        self.n_iterations += abs(it)
-        if it < 0:  # a non-finite trial state is a rejected step like a diverged Newton (N-4)
-            self._reject(h, 0.25, t_new, node, _FAILURE[status])
-            return
-        if len(hist) == 1:
-            err = 0.0  # first step of a phase: h0 is small by construction
-        else:
-            pts = hist[-(order + 1):]
-            ts = [p[0] for p in pts] + [t_new]
-            dx = _divided_difference(ts, [p[1] for p in pts] + [x])
-            dl = _divided_difference(ts, [p[2] for p in pts] + [lce])
-            if order == 1:  # backward Euler: LTE = h^2/2 y'' = h^2 DD2
-                scale = h * h
-            else:  # BDF2: LTE = h_eff * h (h + h_prev) / 6 * y''' = h_eff h (h + h_prev) DD3
-                scale = h_eff * h * (t_new - hist[-2][0])
-            err = scale * max(np.abs(dx).max(), np.abs(dl).max() if dl.size else 0.0) / self.atol
-        if not err <= 1.0:  # NaN too
-            factor = max(0.2, 0.9 * err ** (-1.0 / (order + 1))) if err > 1.0 else 0.25
-            ex, el = np.abs(dx), np.abs(dl)
-            node = self.ce_node(int(el.argmax())) if el.size and el.max() > ex.max() else int(ex.argmax())
-            self._reject(h, factor, t_new, node, "local error estimate too large (largest)")
-            return
-        self.check(x, t_new, lce)
-        self.velocity = (x - x_hist) / h_eff
-        self.x, self.lce, self.t = x, lce, t_new
-        hist.append((t_new, x, lce))
-        if len(hist) > 3:
-            hist.pop(0)
-        self.n_steps += 1
-        growth = 2.0 if err == 0.0 else min(2.0, max(0.2, 0.9 * err ** (-1.0 / (order + 1))))
-        self.h = min(h * growth, self.h_max)
-
-    def _reject(self, h: float, factor: float, t: float, node: int, why: str) -> None:
-        """Shrink the step after a failed attempt at time ``t``; stop once it underflows.
-
-        ``node`` (flat index) and ``why`` say where and how the attempt failed; they name the
-        location in the :class:`SimulationError` of a run that cannot continue.
-        """
-        self.n_rejected += 1
-        self.h = h * factor
-        if self.h < MIN_STEP_S:
+    def _run(self, t_stop: float, exact: bool) -> None:
+        stats = self._stats
+        stats[:] = 0
+        t_act = np.nan if self.t_activation is None else self.t_activation
+        self._nh, self.h, code = _advance(
+            self._ht, self._hx, self._hl, self._nh, self.h, t_stop, exact, self.atol, self.h_max,
+            self.newton_tol, self.max_newton, self.grips0, self.grip_velocity, self.t0, t_act,
+            self.mesh, self._vel, self._res, self._ab, stats, self._fail)
+        self.n_steps += int(stats[0])
+        self.n_rejected += int(stats[1])
+        self.n_iterations += int(stats[2])
+        newest = self._nh - 1
+        self.t = float(self._ht[newest])
+        self.x, self.lce = self._hx[newest].copy(), self._hl[newest].copy()
+        self.velocity = self._vel.copy()
+        if code == UNDERFLOW:
+            t, node, reason = self._fail
             self.fail(f"integration failed: step size underflow (h < {MIN_STEP_S:g} s), last "
-                      f"attempt: {why}", t, node)
+                      f"attempt: {_FAILURE[int(reason)]}", t, int(node))
+        if code == BAD_STATE:
+            self.check(self.x, self.t, self.lce)  # raises: the same tests as _advance
 
-    def _extrapolate(self, t: float, k: int) -> np.ndarray:
-        """Lagrange extrapolation of history item ``k`` (1: x, 2: lce) to time t."""
-        pts = self._hist
-        if len(pts) == 1:
-            return pts[0][k].copy()
-        w, _ = _lagrange_weights([p[0] for p in pts], t)
-        out = w[0] * pts[0][k]
-        for wi, p in zip(w[1:], pts[1:]):
-            out += wi * p[k]
-        return out
+    def sample(self, t: float):
+        """Dense output: the quadratic through the last three steps (the BDF2 interpolant)."""
+        nh = self._nh
+        if abs(t - self.t) <= 1e-12 or nh < 2:
+            return self.x, self.lce, self.velocity
+        ts = [float(v) for v in self._ht[:nh]]
+        w, dw = _lagrange_weights(ts, t)
+        x = sum(wi * p for wi, p in zip(w, self._hx[:nh]))
+        lce = sum(wi * p for wi, p in zip(w, self._hl[:nh]))
+        v = sum(wi * p for wi, p in zip(dw, self._hx[:nh]))
+        return x, lce, v
 
 
 def _lagrange_weights(ts: list[float], t: float) -> tuple[list[float], list[float]]:
