@@ -27,6 +27,7 @@ class SimulationError(RuntimeError):
 
     def __init__(self, message: str, time_s: float, row: int, column: int):
         super().__init__(f"{message} at t = {time_s:.6g} s, row {row}, column {column}")
+        self.problem = message
         self.time_s = time_s
         self.row = row
         self.column = column

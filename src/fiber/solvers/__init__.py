@@ -5,6 +5,7 @@ from __future__ import annotations
 from .base import Integrator
 from .explicit import PaperIntegrator
 from .implicit import ImplicitIntegrator
+from .partitioned import PartitionedIntegrator, row_groups
 
 INTEGRATORS: dict[str, type[Integrator]] = {
     ImplicitIntegrator.name: ImplicitIntegrator,
@@ -13,13 +14,18 @@ INTEGRATORS: dict[str, type[Integrator]] = {
 
 
 def make_integrator(name: str, mesh, **options) -> Integrator:
+    """The integrator ``name`` for ``mesh``; an adaptive one gets one instance per group of rows
+    that exchange no force (:mod:`fiber.solvers.partitioned`)."""
     try:
         cls = INTEGRATORS[name]
     except KeyError:
         from ..errors import ParameterError
         raise ParameterError(
             f"integrator: unknown name {name!r}; allowed: {', '.join(INTEGRATORS)}") from None
+    groups = row_groups(mesh) if cls.adaptive else []
+    if len(groups) > 1:
+        return PartitionedIntegrator(mesh, lambda part: cls(part, **options), groups)
     return cls(mesh, **options)
 
 
-__all__ = ["INTEGRATORS", "Integrator", "ImplicitIntegrator", "PaperIntegrator", "make_integrator"]
+__all__ = ["INTEGRATORS", "Integrator", "ImplicitIntegrator", "PaperIntegrator", "PartitionedIntegrator", "make_integrator"]

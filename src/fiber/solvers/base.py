@@ -17,6 +17,7 @@ class Integrator:
     """Advances nodal positions ``x`` (flat) and CE lengths ``lce`` through one phase at a time."""
 
     name = "base"
+    adaptive = False  # chooses its own steps, so independent parts gain from separate steps
 
     def __init__(self, mesh: Mesh):
         _check_mesh(mesh)

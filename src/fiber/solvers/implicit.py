@@ -281,6 +281,7 @@ class ImplicitIntegrator(Integrator):
     """
 
     name = "default"
+    adaptive = True
 
     def __init__(self, mesh, atol_um: float = 2e-5, h0_s: float = 2e-5, h_max_s: float = 0.05,
                  newton_tol_um: float = 1e-6, max_newton: int = 12):
