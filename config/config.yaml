@@ -37,22 +37,21 @@ desmin_study:
   seeds: 10
 
 # Table 1: each parameter +/- change; "all" or a list of fiber.sensitivity.NAMES.
-# 3 seeds x 17 x 2 = 102 runs, paired with the wild-type runs of the same seeds.
+# 10 seeds x 17 x 2 = 340 runs, paired with the wild-type runs of the same seeds.
 sensitivity:
   enabled: true
   parameters: all
   change: 0.1
-  seeds: 3
+  seeds: 10
 
-# Fixed-end stress vs mean SL at activation (Discussion: no WT/null gap on the plateau).
-# The point equal to protocols.fixed_end.sl_activation_um reuses the fixed-end runs.
-# Points above 3.0 um are opt-in: activated there a run currently takes 10-110 s instead
-# of ~1.5 s (measured: 3.2 um 12-27 s, 3.4 um null 109 s), which would break the 15 min
-# budget; add 3.2, 3.4, 3.6 to extend the sweep over the descending limb.
+# Fixed-end stress vs mean SL at activation (Discussion: no WT/null gap on the plateau,
+# the descending limb the paper activates on, and beyond it). The point equal to
+# protocols.fixed_end.sl_activation_um reuses the fixed-end runs. Activated beyond 3 um
+# sarcomeres pop one after another and a run takes 3-30 s instead of 0.4 s (docs/pipeline.md).
 length_tension:
   enabled: true
-  sl_activation_um: [2.2, 2.4, 2.6, 2.8, 3.0]
-  seeds: 3
+  sl_activation_um: [2.2, 2.4, 2.6, 2.8, 3.0, 3.2, 3.4, 3.6]
+  seeds: 10
 
 # Mesh-size check: myofibrils and sarcomeres both scaled (0.5 -> 5 x 100, 2 -> 20 x 400).
 mesh_check:

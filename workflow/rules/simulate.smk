@@ -58,6 +58,7 @@ rule simulate_desmin:
         "../scripts/simulate.py"
 
 
+# The descending-limb points are the longest jobs of the design: start them first.
 rule simulate_length_tension:
     output:
         batch_outputs("lt", "{sl}", "{condition}"),
@@ -65,6 +66,7 @@ rule simulate_length_tension:
         f"{LOGS_DIR}/simulate_length_tension/{{sl}}/{{condition}}.log",
     benchmark:
         f"{BENCH_DIR}/simulate_length_tension/{{sl}}/{{condition}}.tsv"
+    priority: 10
     conda:
         "../envs/fiber.yaml"
     params:
