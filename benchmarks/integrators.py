@@ -1,13 +1,15 @@
 """Speed and agreement of the default integrator against the paper's scheme, 10 x 200 fiber.
 
     python benchmarks/integrators.py [--repeats 5] [--skip-paper] [--out benchmarks/out/integrators.json]
+    python benchmarks/integrators.py --sl-activation-um 3.4 [--repeats 1]
     python benchmarks/integrators.py --peer BDF [--peer-mesh 4x20] [--peer-activation-s 0.1]
 
 For each desmin condition (wild type, null) it times the default fixed-end run (stretch
-2.2 -> 3.0 um, 2.5 s activation) as the median of ``--repeats`` runs after a warm-up (JIT
-caches loaded, one core), runs the paper scheme (dt = 0.01 ms) once, and reports the speed
-ratio and the relative differences in fixed-end stress and final mean stagger. Acceptance:
-default < 1 s, ratio >= 50, stress within 0.5 %, stagger within 2 %.
+2.2 -> 3.0 um, or to ``--sl-activation-um``, then 2.5 s activation) as the median of
+``--repeats`` runs after a warm-up (JIT caches loaded, one core), runs the paper scheme
+(dt = 0.01 ms) once, and reports the speed ratio and the relative differences in fixed-end
+stress and final mean stagger. Acceptance: default < 1 s (3 s on the descending limb),
+ratio >= 50, stress within 0.5 %, stagger within 2 %.
 
 ``--peer BDF|Radau`` instead times what a Python user would write without fiber's
 integrators: ``scipy.integrate.solve_ivp`` with the Jacobian's sparsity pattern on the same
@@ -30,10 +32,10 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 import fiber  # noqa: E402
 
 
-def _timed(desmin: float, integrator: str) -> tuple[float, dict]:
+def _timed(desmin: float, integrator: str, sl_um: float = 3.0) -> tuple[float, dict]:
     t0 = time.perf_counter()
-    result = fiber.simulate(fiber.FixedEnd(), fiber.Params(), fiber.Desmin(fraction=desmin),
-                            seed=1, integrator=integrator)
+    result = fiber.simulate(fiber.FixedEnd(sl_activation_um=sl_um), fiber.Params(),
+                            fiber.Desmin(fraction=desmin), seed=1, integrator=integrator)
     return time.perf_counter() - t0, result.summary
 
 
@@ -78,6 +80,8 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--skip-paper", action="store_true", help="time the default only")
     ap.add_argument("--out", default="benchmarks/out/integrators.json")
+    ap.add_argument("--sl-activation-um", type=float, default=3.0,
+                    help="mean SL at activation (3.4: a length-tension point on the descending limb)")
     ap.add_argument("--peer", choices=("BDF", "Radau"), help="time solve_ivp instead (see above)")
     ap.add_argument("--peer-mesh", default="4x20", help="myofibrils x sarcomeres for --peer")
     ap.add_argument("--peer-activation-s", type=float, default=0.1)
@@ -86,19 +90,23 @@ def main() -> None:
         out = args.out.replace("integrators.json", f"peer_{args.peer}.json")
         return peer(args.peer, args.peer_mesh, args.peer_activation_s, out)
 
-    _timed(1.0, "default")  # warm-up: load compiled kernels
+    sl = args.sl_activation_um
+    if sl != 3.0:
+        args.out = args.out.replace("integrators.json", f"integrators_sl{sl:g}.json")
+    fiber.simulate(fiber.FixedEnd(activation_duration_s=0.05), fiber.Params(), fiber.Desmin(),
+                   seed=1)  # warm-up: load compiled kernels
     report = []
     for label, desmin in (("wild type", 1.0), ("null", 0.0)):
         walls, summary = [], None
         for _ in range(args.repeats):
-            wall, summary = _timed(desmin, "default")
+            wall, summary = _timed(desmin, "default", sl)
             walls.append(wall)
-        row = dict(condition=label, default_wall_s=statistics.median(walls),
+        row = dict(condition=label, sl_activation_um=sl, default_wall_s=statistics.median(walls),
                    default_wall_min_s=min(walls), default_steps=summary["n_steps"],
                    default_stress_kPa=summary["fixed_end_stress_kPa"],
                    default_stagger_um=summary["final_mean_stagger_um"])
         if not args.skip_paper:
-            wall, ref = _timed(desmin, "paper")
+            wall, ref = _timed(desmin, "paper", sl)
             row.update(paper_wall_s=wall, paper_steps=ref["n_steps"],
                        paper_stress_kPa=ref["fixed_end_stress_kPa"],
                        paper_stagger_um=ref["final_mean_stagger_um"],
