@@ -83,7 +83,10 @@ def test_bad_config_names_its_key(edit, key):
 
 def test_the_paper_design_from_its_file():
     design = Design.from_yaml(REPO / "config" / "config.yaml")
-    assert len(design.runs) == 358 and len(design.batches()) == 68
+    # passive 2 x 10, fixed-end 2 x 10, desmin 6 x 3 x 10, Table 1 17 x 2 x 10,
+    # length-tension 7 new SLs x 2 x 10 (3.0 um is the fixed-end runs), mesh 2 x 2 x 3
+    assert len(design.runs) == 20 + 20 + 180 + 340 + 140 + 12
+    assert len(design.batches()) == 2 + 2 + 18 + 34 + 14 + 4
 
 
 def test_the_calibration_sweeps_around_a_design(design):
