@@ -77,12 +77,6 @@ class Integrator:
         """Raise :class:`SimulationError` at flat node index ``node``."""
         raise SimulationError(message, t, int(node) % self.mesh.nrow, int(node) // self.mesh.nrow)
 
-    def ce_node(self, q: int) -> int:
-        """Flat index of the node right of the element of CE ``q`` (CE order: row, element)."""
-        mesh = self.mesh
-        row = int(np.flatnonzero(mesh.ce_row == q // mesh.n_elem)[0])
-        return (q % mesh.n_elem + 1) * mesh.nrow + row
-
 
 def _check_mesh(mesh: Mesh) -> None:
     """Refuse a mesh with a non-finite constant: finite parameters can still combine into one,
