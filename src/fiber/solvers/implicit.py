@@ -34,16 +34,16 @@ MIN_STEP_S = 1e-12  # a step this small after rejections means the state cannot 
 
 
 # Outcome of one Newton solve (_newton's third return value) and how a failure reads.
-CONVERGED, BAD_FORCE, NOT_SPD, BAD_UPDATE, NO_CONVERGENCE, BAD_CE = range(6)
+# ERROR_TOO_LARGE is the other reason to reject an attempt.
+CONVERGED, BAD_FORCE, NOT_SPD, BAD_UPDATE, NO_CONVERGENCE, BAD_CE, ERROR_TOO_LARGE = range(7)
 _FAILURE = {
     BAD_FORCE: "non-finite nodal force",
     NOT_SPD: "tangent matrix not positive definite",
     BAD_UPDATE: "non-finite Newton update",
     NO_CONVERGENCE: "Newton not converged (largest update)",
     BAD_CE: "non-finite CE length left of node",
+    ERROR_TOO_LARGE: "local error estimate too large (largest)",
 }
-ERROR_TOO_LARGE = 6  # the other reason to reject an attempt
-_FAILURE[ERROR_TOO_LARGE] = "local error estimate too large (largest)"
 # Why _advance returned: target reached, or the run cannot continue.
 DONE, UNDERFLOW, BAD_STATE = range(3)
 
