@@ -14,8 +14,6 @@ estimated from divided differences of the step history (docs/model.md N-3).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
@@ -87,16 +85,34 @@ def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab
 
 
 @njit(cache=True, nogil=True)
-def _weights(ts, n, t, w):
-    """Lagrange weights at t of the polynomial through ts[:n] (into w[:n])."""
+def _lagrange(ts, n, t, w, dw):
+    """Weights at t of the polynomial through ts[:n] (into w[:n]) and of its derivative
+    (into dw[:n]): the predictor and the dense output."""
     for i in range(n):
         num = 1.0
         den = 1.0
+        slope = 0.0
         for j in range(n):
             if j != i:
                 num *= t - ts[j]
                 den *= ts[i] - ts[j]
+                part = 1.0
+                for k in range(n):
+                    if k != i and k != j:
+                        part *= t - ts[k]
+                slope += part
         w[i] = num / den
+        dw[i] = slope / den
+
+
+@njit(cache=True, nogil=True)
+def _combine(w, hist, n, out):
+    """out = sum_k w[k] hist[k] over the first n history points."""
+    for i in range(out.shape[0]):
+        v = w[0] * hist[0, i]
+        for k in range(1, n):
+            v += w[k] * hist[k, i]
+        out[i] = v
 
 
 @njit(cache=True, nogil=True)
@@ -163,6 +179,7 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
     g_new = np.empty(2)
     g_hist = np.empty(2)
     w = np.empty(3)
+    dw = np.empty(3)
     ts = np.empty(4)
     while True:
         t_n = ht[nh - 1]
@@ -200,17 +217,9 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
         for i in range(2):
             g_new[i] = grips0[i] + gv[i] * (t_new - t0)
         # predictor: extrapolate the history polynomial (a good Newton start)
-        _weights(ht, nh, t_new, w)
-        for i in range(n):
-            v = w[0] * hx[0, i]
-            for k in range(1, nh):
-                v += w[k] * hx[k, i]
-            x[i] = v
-        for i in range(n_ce):
-            v = w[0] * hl[0, i]
-            for k in range(1, nh):
-                v += w[k] * hl[k, i]
-            lce[i] = v
+        _lagrange(ht, nh, t_new, w, dw)
+        _combine(w, hx, nh, x)
+        _combine(w, hl, nh, lce)
         p_act = activation(t_new - t_act, mesh.p0, mesh.tau_act) if t_act == t_act else 0.0
         it, node, reason = _newton(x, x_hist, g_new, g_hist, lce_hist, lce, h_eff, p_act, mesh,
                                    res, ab, newton_tol, max_newton)
@@ -355,20 +364,11 @@ class ImplicitIntegrator(Integrator):
         nh = self._nh
         if abs(t - self.t) <= 1e-12 or nh < 2:
             return self.x, self.lce, self.velocity
-        ts = [float(v) for v in self._ht[:nh]]
-        w, dw = _lagrange_weights(ts, t)
-        x = sum(wi * p for wi, p in zip(w, self._hx[:nh]))
-        lce = sum(wi * p for wi, p in zip(w, self._hl[:nh]))
-        v = sum(wi * p for wi, p in zip(dw, self._hx[:nh]))
+        w, dw = np.empty(nh), np.empty(nh)
+        _lagrange(self._ht, nh, t, w, dw)
+        x, lce, v = np.empty_like(self.x), np.empty_like(self.lce), np.empty_like(self.x)
+        _combine(w, self._hx, nh, x)
+        _combine(w, self._hl, nh, lce)
+        _combine(dw, self._hx, nh, v)
         return x, lce, v
 
-
-def _lagrange_weights(ts: list[float], t: float) -> tuple[list[float], list[float]]:
-    """Weights of the interpolating polynomial through ``ts`` and of its derivative at t."""
-    w, dw = [], []
-    for i, ti in enumerate(ts):
-        others = [tj for j, tj in enumerate(ts) if j != i]
-        den = math.prod(ti - tj for tj in others)
-        w.append(math.prod(t - tj for tj in others) / den)
-        dw.append(sum(math.prod(t - tk for tk in others if tk != tj) for tj in others) / den)
-    return w, dw
