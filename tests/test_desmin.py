@@ -70,3 +70,35 @@ def test_placement_matches_literal_redraw_in_distribution():
     for s in range(3000):
         ours[draw_links(total, count, "central", sd, np.random.default_rng(s))] += 1
     assert np.abs(literal - ours).max() / 3000 < 0.04
+
+
+def test_nearest_ecm_takes_exactly_the_ecm_interface_links():
+    m = fiber.Desmin(fraction=2 / 11, placement="nearest_ecm").mask(R, N, SD, np.random.default_rng(0))
+    assert m[[0, -1]].all() and not m[1:-1].any()
+    # a fraction between whole pairs of interfaces: the ECM pair full, the next pair partly
+    m = fiber.Desmin(fraction=0.25, placement="nearest_ecm").mask(R, N, SD, np.random.default_rng(0))
+    per = m.sum(axis=1)
+    assert m.sum() == round(0.25 * TOTAL)
+    assert per[0] == per[-1] == N - 1 and per[1] + per[-2] == m.sum() - 2 * (N - 1)
+    assert per[2:-2].sum() == 0
+
+
+def test_rotated_columns_swap_where_along_the_fiber_the_vector_prefers():
+    shape = (R + 1, N - 1)
+    natural, rotated = (placement_vector(TOTAL, "ecm", shape, c) for c in ("natural", "rotated"))
+    assert sorted(rotated) == list(range(TOTAL))
+    mid = (TOTAL - 1) // 2
+
+    def cols_to_end(ids):
+        c = ids % (N - 1) + 1
+        return np.minimum(c, N - c)
+
+    # the middle of the natural ECM vector is next to the fiber ends, of the rotated one mid-fiber
+    assert cols_to_end(natural[mid - 2:mid + 3]).max() <= 3
+    assert cols_to_end(rotated[mid - 2:mid + 3]).min() >= N // 2 - 3
+    assert np.array_equal(placement_vector(TOTAL, "ecm"), natural)  # the default is unchanged
+    # a narrow draw (SD 50, the plausible minimum) then lands where the vector's middle is
+    near = [fiber.Desmin(fraction=0.01, placement="ecm").mask(R, N, 50.0, np.random.default_rng(s), c)
+            for s in range(5) for c in ("natural", "rotated")]
+    d = [np.median(cols_to_end(np.flatnonzero(m.ravel()))) for m in near]
+    assert max(d[0::2]) < 50 < min(d[1::2])

@@ -11,10 +11,17 @@ middle with SD ``placement_sd_links`` and redrawn when taken or out of range.
 - ``central``: the natural order, so the interfaces farthest from the ECM are in the middle;
 - ``ecm``: the natural order rotated by half its length, so the two ECM interfaces meet in
   the middle, flanked by the interfaces next to them;
-- ``random``: uniform without replacement.
-Drawing with redraws is exactly successive sampling without replacement with weights equal
-to the normal density of each index; it is computed that way (Efraimidis-Spirakis keys),
-which stays fast at 90 % where literal redrawing needs ~1e8 draws.
+- ``random``: uniform without replacement;
+- ``nearest_ecm``: no draw: the links nearest the ECM first, whole interfaces at a time (the
+  two ECM interfaces, then the two next to them, ...), a partly filled pair drawn uniformly.
+  At ``fraction = 2 / (R + 1)`` these are exactly the ECM-interface links (the Discussion's
+  "until all are present (~20 % desmin)"; docs/model.md M-18).
+
+``columns`` (``Params.placement_columns``, M-18) is how ids run within an interface, which the
+paper leaves open: ``"natural"`` (column 1 first), so the middle of the ``ecm`` vector holds ECM
+links next to the fiber ends and that of the ``central`` vector mid-fiber links; ``"rotated"``
+(each interface's columns rolled by half), which swaps the two: ECM links mid-fiber, central
+links near the ends. With the SD of 200 the draw still spreads along the whole interface.
 """
 
 from __future__ import annotations
@@ -26,7 +33,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from .errors import ParameterError
 
-Placement = Literal["random", "ecm", "central"]
+Placement = Literal["random", "ecm", "central", "nearest_ecm"]
+Columns = Literal["natural", "rotated"]
 
 
 class Desmin(BaseModel):
@@ -35,7 +43,8 @@ class Desmin(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
     fraction: float = Field(1.0, ge=0.0, le=1.0, description="fraction of candidate links present [0-1]")
-    placement: Placement = Field("random", description="random | ecm | central (ignored at 0 and 1)")
+    placement: Placement = Field("random", description="random | ecm | central | nearest_ecm "
+                                 "(ignored at 0 and 1)")
 
     @classmethod
     def create(cls, **values) -> Desmin:
@@ -68,7 +77,7 @@ class Desmin(BaseModel):
         return f"{self.fraction:g}-{self.placement}"
 
     def mask(self, n_myofibrils: int, n_sarcomeres: int, sd_links: float,
-             rng: np.random.Generator) -> np.ndarray:
+             rng: np.random.Generator, columns: Columns = "natural") -> np.ndarray:
         """Boolean array (interfaces R+1, interior columns N-1): which links exist."""
         shape = (n_myofibrils + 1, n_sarcomeres - 1)
         total = shape[0] * shape[1]
@@ -77,24 +86,52 @@ class Desmin(BaseModel):
         if count == total:
             chosen[:] = True
         elif count > 0:
-            chosen[draw_links(total, count, self.placement, sd_links, rng)] = True
+            chosen[draw_links(total, count, self.placement, sd_links, rng, shape, columns)] = True
         return chosen.reshape(shape)
 
 
-def placement_vector(total: int, placement: Placement) -> np.ndarray:
+def ecm_distance(shape: tuple[int, int]) -> np.ndarray:
+    """Per link id: interfaces between its interface and the nearer ECM interface (0 = at the ECM)."""
+    n_interfaces, n_columns = shape
+    iface = np.arange(n_interfaces)
+    return np.repeat(np.minimum(iface, n_interfaces - 1 - iface), n_columns)
+
+
+def placement_vector(total: int, placement: Placement, shape: tuple[int, int] | None = None,
+                     columns: Columns = "natural") -> np.ndarray:
     """Link ids in the order of the paper's placement vector (preferred ids in the middle)."""
     natural = np.arange(total)
+    if columns == "rotated":
+        if shape is None or shape[0] * shape[1] != total:
+            raise ValueError("placement columns 'rotated' needs the link array's shape")
+        natural = np.roll(natural.reshape(shape), shape[1] // 2, axis=1).ravel()
     if placement == "ecm":
         return np.roll(natural, total // 2)
     return natural
 
 
+def _nearest_ecm(count: int, shape: tuple[int, int], rng: np.random.Generator) -> np.ndarray:
+    d = ecm_distance(shape)
+    order = np.argsort(d, kind="stable")
+    cut = d[order[count - 1]]          # the ring the last chosen link belongs to
+    full = order[d[order] < cut]
+    ring = order[d[order] == cut]
+    rest = count - full.size
+    part = ring if rest == ring.size else rng.choice(ring, size=rest, replace=False)
+    return np.sort(np.concatenate([full, part]))
+
+
 def draw_links(total: int, count: int, placement: Placement, sd_links: float,
-               rng: np.random.Generator) -> np.ndarray:
+               rng: np.random.Generator, shape: tuple[int, int] | None = None,
+               columns: Columns = "natural") -> np.ndarray:
     """Ids of ``count`` distinct links chosen by the placement algorithm."""
     if placement == "random":
         return np.sort(rng.choice(total, size=count, replace=False))
-    vector = placement_vector(total, placement)
+    if placement == "nearest_ecm":
+        if shape is None:
+            raise ValueError("placement 'nearest_ecm' needs the link array's shape")
+        return _nearest_ecm(count, shape, rng)
+    vector = placement_vector(total, placement, shape, columns)
     z = (np.arange(total) - (total - 1) / 2.0) / sd_links
     # key = log(u) / w with w = exp(-z^2/2): the `count` largest keys are a weighted
     # sample without replacement, identical in law to redraw-until-free.

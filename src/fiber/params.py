@@ -66,6 +66,9 @@ class Params(BaseModel):
     desmin_filament_diameter_nm: float = _f("desmin_filament_diameter_nm", "desmin filament diameter [nm] (M-10)", gt=0)
     activation_time_constant_s: float = _f("activation_time_constant_s", "Eq 9 ramp constant [s]", gt=0)
     placement_sd_links: float = _f("placement_sd_links", "SD of the desmin placement draw [links] (M-11)", gt=0)
+    placement_columns: Literal["natural", "rotated"] = _f(
+        "placement_columns", "order of the link ids within an interface in the placement vector: "
+        "column 1 first, or rolled by half (M-18)")
     ecm_attachment: Literal["tendon"] = _f("ecm_attachment", "how ECM rows meet the grips (M-12)")
     ecm_model: Literal["exponential", "linear"] = _f("ecm_model", "ECM element law: Eq 3 form or Hookean (M-7)")
     stress_force: Literal["myofibril", "total"] = _f("stress_force", "force that 'stress' divides (M-13)")
@@ -174,8 +177,8 @@ class Derived:
 # Fields that only act through desmin links (Eq 1 rest length and spring constant, placement):
 # a run without links does not depend on them, one with all links not on the placement.
 DESMIN_FIELDS = frozenset({"desmin_modulus_MPa", "desmin_filament_diameter_nm",
-                           "myofibril_spacing_nm", "placement_sd_links"})
-PLACEMENT_FIELDS = frozenset({"placement_sd_links"})
+                           "myofibril_spacing_nm", "placement_sd_links", "placement_columns"})
+PLACEMENT_FIELDS = frozenset({"placement_sd_links", "placement_columns"})
 
 
 def relevant_fields(desmin_fraction: float) -> list[str]:

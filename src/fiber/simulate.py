@@ -51,7 +51,7 @@ def simulate(protocol: PassiveStretch | FixedEnd, params: Params | None = None,
         raise ValueError(f"protocol 'trace_myofibril': must be in 1..{R} (got {trace_row})")
     param_warnings = plausibility.parameter_warnings(params)
     plausibility.warn(param_warnings)
-    mask = desmin.mask(R, N, params.placement_sd_links, desmin_rng)
+    mask = desmin.mask(R, N, params.placement_sd_links, desmin_rng, params.placement_columns)
     mesh, init = build(params, mask, protocol.sl_start_um, fiber_rng)
     solver = make_integrator(integrator, mesh, **integrator_options)
     plan = phases(protocol, N, float(init.sl.mean()))
