@@ -34,6 +34,8 @@ desmin_study:
   enabled: true
   fractions: [0.01, 0.05, 0.1, 0.25, 0.5, 0.9]
   placements: [random, ecm, central]
+  # and exactly the links of the two ECM interfaces (2/11 of all at 10 myofibrils; finding 12)
+  ecm_interfaces: true
   seeds: 10
 
 # Table 1: each parameter +/- change; "all" or a list of fiber.sensitivity.NAMES.
@@ -80,5 +82,5 @@ figures:
   fig6:
     zdisk_step: 10
   fig7:
-    colors: {random: "#1f4fd1", ecm: "#d62728", central: "#000000"}
+    colors: {random: "#1f4fd1", ecm: "#d62728", central: "#000000", nearest_ecm: "#ff7f0e"}
   length_tension: {}

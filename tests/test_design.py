@@ -19,7 +19,8 @@ def design():
 
 def test_every_run_of_the_smoke_design_once(design):
     n = {st: len(design.paths(st)) for st in ("passive", "fixed-end", "desmin", "sensitivity", "lt", "mesh")}
-    assert n == {"passive": 4, "fixed-end": 4, "desmin": 2 * 3 * 2, "sensitivity": 2 * 2 * 2,
+    # desmin: 2 fractions x 3 placements and the exact ECM-interface links, 2 seeds each
+    assert n == {"passive": 4, "fixed-end": 4, "desmin": (2 * 3 + 1) * 2, "sensitivity": 2 * 2 * 2,
                  "lt": 2 * 2 * 2, "mesh": 2 * 2 * 2}
     # the 3.0 um length-tension point and mesh scale 1 are the fixed-end runs themselves
     assert set(design.paths("fixed-end")) <= set(design.paths("lt"))
@@ -31,7 +32,9 @@ def test_every_run_of_the_smoke_design_once(design):
 
 def test_batches_are_the_seeds_of_one_condition(design):
     batches = design.batches()
-    assert len(batches) == 18
+    assert len(batches) == 19
+    # 2 of the 5 interfaces of 4 myofibrils are at the ECM
+    assert [r.spec.placement for r in batches["desmin/0.4/nearest_ecm"]] == ["nearest_ecm"] * 2
     assert [r.spec.seed for r in batches["desmin/0.5/ecm"]] == [1, 2]
     assert all(r.path.startswith(f"results/runs/{b}/") for b, runs in batches.items() for r in runs)
 
@@ -83,10 +86,11 @@ def test_bad_config_names_its_key(edit, key):
 
 def test_the_paper_design_from_its_file():
     design = Design.from_yaml(REPO / "config" / "config.yaml")
-    # passive 2 x 10, fixed-end 2 x 10, desmin 6 x 3 x 10, Table 1 17 x 2 x 10,
-    # length-tension 7 new SLs x 2 x 10 (3.0 um is the fixed-end runs), mesh 2 x 2 x 3
-    assert len(design.runs) == 20 + 20 + 180 + 340 + 140 + 12
-    assert len(design.batches()) == 2 + 2 + 18 + 34 + 14 + 4
+    # passive 2 x 10, fixed-end 2 x 10, desmin (6 x 3 + the ECM-interface links) x 10,
+    # Table 1 17 x 2 x 10, length-tension 7 new SLs x 2 x 10 (3.0 um is the fixed-end runs),
+    # mesh 2 x 2 x 3
+    assert len(design.runs) == 20 + 20 + 190 + 340 + 140 + 12
+    assert len(design.batches()) == 2 + 2 + 19 + 34 + 14 + 4
 
 
 def test_the_calibration_sweeps_around_a_design(design):

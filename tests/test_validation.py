@@ -23,6 +23,8 @@ def tables():
         for f in (0.01, 0.5, 0.9):
             for pl in ("random", "ecm", "central"):
                 specs.append(RunSpec.create(protocol=FE, desmin=f, placement=pl, seed=s, params=P))
+        # exactly the ECM-interface links: 2 of the 4 interfaces of 3 myofibrils (finding 12)
+        specs.append(RunSpec.create(protocol=FE, desmin=0.5, placement="nearest_ecm", seed=s, params=P))
     return run_many(specs, n_jobs=1, progress=False)
 
 
@@ -30,7 +32,7 @@ def test_every_finding_has_a_verdict(tables):
     report = validation.findings(tables)
     ids = set(report["id"])
     for fid in ("1 [myofibril force]", "1 [total force]", "2 [myofibril force]", "4 [total force]",
-                "5a", "5b", "5c", "6a", "6b", "7a", "7b", "8", "9", "10", "11"):
+                "12 [myofibril force]", "5a", "5b", "5c", "6a", "6b", "7a", "7b", "8", "9", "10", "11"):
         assert fid in ids, fid
     verdicts = report.set_index("id")["verdict"]
     # what the runs of this tiny mesh must give: no sensitivity, sweep or mesh runs ...
@@ -51,6 +53,7 @@ ATTENUATION = {  # percent of the null deficit restored (paper: Fig 7)
     ("ecm", 0.01): 40, ("random", 0.01): 10, ("central", 0.01): 0,
     ("ecm", 0.5): 97, ("random", 0.5): 88, ("central", 0.5): 60,
     ("ecm", 0.9): 100, ("random", 0.9): 100, ("central", 0.9): 95,
+    ("nearest_ecm", 0.2): 90,  # exactly the ECM-interface links (Discussion: nearly all)
 }
 WT_KPA, NULL_KPA = 100.0, 80.0  # a 20 % deficit
 Z = np.arange(21)
@@ -109,7 +112,7 @@ def _known_tables():
             "sensitivity": sensitivity, "length_tension_stats": lt, "mesh_check": mesh}
 
 
-ALL_IDS = [f"{i} [{f} force]" for f in ("myofibril", "total") for i in (1, 2, 3, 4)] + [
+ALL_IDS = [f"{i} [{f} force]" for f in ("myofibril", "total") for i in (1, 2, 3, 4, 12)] + [
     "5a", "5b", "5c", "6a", "6b", "7a", "7b", "8", "9a", "9b", "9c", "9d", "10", "11"]
 
 
@@ -165,6 +168,8 @@ BREAKERS = {
                                     {"3 [myofibril force]", "3 [total force]"}),
     "90 % ECM below wild type": (_stress_with("ecm", 0.9, 80),
                                  {"4 [myofibril force]", "4 [total force]"}),
+    "ECM-interface links restore half": (_stress_with("nearest_ecm", 0.2, 50),
+                                         {"12 [myofibril force]", "12 [total force]"}),
     "a late passive point not significant": (_passive_late_not_significant, {"5a"}),
     "linear passive stagger": (_set("passive_stagger_stats", "mean_null",
                                     lambda ps: 0.3 * (ps["mean_sl_um"] - 2.2)), {"5b"}),

@@ -31,7 +31,8 @@ from .study import RunSpec
 
 CONDITIONS = ("wt", "null")
 FRACTION = {"wt": 1.0, "null": 0.0}
-PLACEMENTS = ("random", "ecm", "central")
+PLACEMENTS = ("random", "ecm", "central")  # drawn placements a config may list (nearest_ecm is
+# the exact ECM-interface condition, desmin_study.ecm_interfaces)
 STUDIES = ("passive", "fixed-end", "desmin", "sensitivity", "lt", "mesh")
 # config block of each study whose seeds it takes (1..n)
 SEED_BLOCKS = {"passive": "passive", "fixed-end": "fixed_end", "desmin": "desmin_study",
@@ -111,6 +112,10 @@ class Design:
         if len(set(self.fractions)) != len(self.fractions):
             raise DesignError("desmin_study.fractions", "fractions repeat")
         self.placements = list(desmin["placements"]) if desmin["enabled"] else []
+        # the Discussion's "until all [ECM links] are present (~20 % desmin)": exactly the links
+        # of the two ECM interfaces, 2 of the R + 1 interfaces (fiber.desmin, nearest_ecm)
+        self.interface_fraction = (number(2.0 / (self.base.n_myofibrils + 1))
+                                   if desmin["enabled"] and desmin.get("ecm_interfaces", True) else None)
 
         sens = c["sensitivity"]
         self.sensitivity_change = sens["change"]
@@ -190,6 +195,10 @@ class Design:
             for p in self.placements:
                 for s in self.seeds["desmin"]:
                     self._add("desmin", (f, p), s, fe, float(f), p, base, {"study": "desmin"})
+        if self.interface_fraction is not None:
+            f = self.interface_fraction
+            for s in self.seeds["desmin"]:
+                self._add("desmin", (f, "nearest_ecm"), s, fe, float(f), "nearest_ecm", base, {"study": "desmin"})
         for name in self.sensitivity_parameters:
             for d in fsens.DIRECTIONS:
                 params = fsens.perturb(base, name, d, self.sensitivity_change)

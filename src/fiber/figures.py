@@ -38,7 +38,8 @@ FIG2_FIELDS = (
     "ecm_stress_at_slmax_kPa", "ecm_sl_max_um", "ecm_lambda_um", "endomysium_thickness_um",
     "mesh_depth_um", "ecm_model", "reference_sl_um", "myofibril_section",
 )
-PLACEMENT_LABELS = {"random": "Random", "ecm": "Near ECM", "central": "Away from ECM"}
+PLACEMENT_LABELS = {"random": "Random", "ecm": "Near ECM", "central": "Away from ECM",
+                    "nearest_ecm": "ECM-interface links only"}
 
 
 def _style(style: dict | None) -> dict[str, Any]:
@@ -266,6 +267,12 @@ def fig7(desmin_summary: pd.DataFrame, style: dict | None = None):
     for pl, g in desmin_summary.groupby("placement"):
         g = g.sort_values("desmin_percent")
         inner = g["desmin_fraction"].between(0, 1, inclusive="neither")
+        if pl == "nearest_ecm":  # one exact condition, not a curve: a marker at its content
+            g = g[inner]
+            ax.errorbar(g["desmin_percent"], g["mean_kPa"], yerr=g["sd_kPa"], color=s["colors"].get(pl, "C3"),
+                        marker="*", ms=2 * s["marker_size"], ls="none", capsize=s["capsize"],
+                        label=PLACEMENT_LABELS[pl])
+            continue
         x = g["desmin_percent"] + np.where(inner & (not s["log_x"]), offsets.get(pl, 0.0), 0.0)
         ax.errorbar(x, g["mean_kPa"], yerr=g["sd_kPa"], color=s["colors"].get(pl, None),
                     marker="o", ms=s["marker_size"], lw=s["line_width"], capsize=s["capsize"],

@@ -103,7 +103,24 @@ def _desmin_findings(stress: pd.DataFrame, force: str) -> list[dict]:
     rows.append(_row("4" + tag, "90 % desmin (ECM, random) not different from wild type",
                      "not significant", f"ECM {fmt('ecm', 0.9)}; random {fmt('random', 0.9)}" + note,
                      "Welch p > 0.05 vs wild type", bool(ok)))
+    rows.append(_interface_finding(summ, tag, note))
     return rows
+
+
+def _interface_finding(summ: pd.DataFrame, tag: str, note: str) -> dict:
+    """Finding 12 (Discussion): the links at the ECM interfaces, exactly, restore nearly all."""
+    fid, text = "12" + tag, "the ECM-interface links alone (~20 % desmin) restore nearly all of the deficit"
+    paper = "stress rises steeply until all ECM-interface links are present (~20 %), then levels off"
+    tol = "attenuation >= 75 %"
+    part = summ[(summ["placement"] == "nearest_ecm") & summ["desmin_fraction"].between(0, 1, inclusive="neither")]
+    if part.empty:
+        return _not_run(fid, text, paper, tol, "no run with exactly the ECM-interface links "
+                        "(desmin_study.ecm_interfaces)")
+    r = part.iloc[0]
+    att = 100 * r["attenuation"]
+    return _row(fid, text, paper, f"{att:.0f} % with the {r['desmin_percent']:.1f} % of links at the "
+                f"ECM interfaces (p vs null {r['p_vs_null']:.2g}, vs wt {r['p_vs_wt']:.2g})" + note,
+                tol, bool(att >= 75))
 
 
 def _ends_and_middle(stats: pd.DataFrame, mean_col: str) -> tuple[bool, str]:

@@ -5,7 +5,7 @@
 wildcard_constraints:
     condition="wt|null",
     fraction=r"0\.\d+",
-    placement="random|ecm|central",
+    placement="random|ecm|central|nearest_ecm",
     sl=r"\d+(\.\d+)?",
     scale=r"\d+(\.\d+)?",
 

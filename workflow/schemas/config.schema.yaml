@@ -38,6 +38,7 @@ definitions:
           random: {type: string}
           ecm: {type: string}
           central: {type: string}
+          nearest_ecm: {type: string}
 properties:
   integrator:
     type: string
@@ -75,6 +76,9 @@ properties:
         items: {type: string}
         uniqueItems: true
         minItems: 1
+      ecm_interfaces:
+        type: boolean
+        description: also run exactly the links of the two ECM interfaces (finding 12); default true
       seeds: {$ref: "#/definitions/seeds"}
   sensitivity:
     type: object
