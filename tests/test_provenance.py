@@ -116,8 +116,11 @@ def test_simulation_modules_import_no_postprocessing_module():
     proc = subprocess.run([PYTHON, "-c", code], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr[-3000:]
     loaded = set(proc.stdout.split())
-    post = {f"fiber.{m[:-3]}" for mods in provenance.POSTPROCESSING.values() for m in mods}
-    post |= {f"fiber.{m[:-3]}" for m in provenance.NOT_IN_WORKFLOW}
+    def module(rel):
+        return f"fiber.{rel[:-3].replace('/', '.')}".removesuffix(".__init__")
+
+    post = {module(m) for mods in provenance.POSTPROCESSING.values() for m in mods}
+    post |= {module(m) for m in provenance.NOT_IN_WORKFLOW}
     assert not loaded & post
 
 

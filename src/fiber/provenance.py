@@ -32,15 +32,25 @@ from pathlib import Path
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 
+_GLOBAL_POINT = ("global_sensitivity/__init__.py", "global_sensitivity/evaluate.py",
+                 "global_sensitivity/factors.py", "global_sensitivity/study.py", "aggregate.py",
+                 "sensitivity.py", "validation.py", "design.py")
 # Modules (relative paths) that only post-process results; everything else is simulation.
 POSTPROCESSING: dict[str, tuple[str, ...]] = {
     "aggregate": ("aggregate.py", "sensitivity.py"),
     "figures": ("figures.py",),
     "validation": ("validation.py", "aggregate.py"),
+    # a point's outputs and verdicts are computed by the aggregates and the validation; the
+    # design's helpers (fiber.design) set its conditions
+    "global": _GLOBAL_POINT,
+    # the analysis and the report only read the points: editing them reruns no point
+    "global_analysis": (*_GLOBAL_POINT, "global_sensitivity/analysis.py"),
+    "global_report": (*_GLOBAL_POINT, "global_sensitivity/analysis.py", "global_sensitivity/report.py"),
 }
 # Never imported by the workflow's jobs. The CLI and the calibration study are not used by the
 # workflow at all; the design is read when Snakemake builds the DAG, and what it decides for a
-# job (its RunSpecs) is that job's params, which the params trigger already compares.
+# job (its RunSpecs) is that job's params, which the params trigger already compares (the
+# global study's jobs use its helpers, so the "global" fingerprint includes it).
 NOT_IN_WORKFLOW = ("cli.py", "calibration.py", "design.py")
 PARTS = ("simulation", *POSTPROCESSING)
 

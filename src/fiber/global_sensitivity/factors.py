@@ -1,0 +1,137 @@
+"""The factors of the global study: which constants vary, over which ranges, on which scale.
+
+Every factor is sampled on the unit interval (SALib's problem has bounds [0, 1] for all of
+them) and :meth:`Factor.overrides` maps a unit value to :class:`~fiber.Params` fields:
+
+- ``linear`` / ``log``: a value between ``low`` and ``high``, uniform in the value or in its
+  logarithm (every range spanning a factor of 4 or more is sampled in the logarithm, so a
+  decade counts the same wherever it lies), kept to 6 significant digits;
+- ``integer``: the nearest integer (mesh sizes);
+- ``width``: Table 1's length-tension widths, scaled by the unit value's factor about their
+  midpoints, as the one-at-a-time analysis does (:mod:`fiber.sensitivity`);
+- ``choice``: one of ``levels``, the unit interval cut into equal parts (a structural reading
+  the paper leaves open).
+
+Ranges are the plausible ranges of docs/model.md (P-1, P-2; ``meyer2010.PLAUSIBLE_RANGES``)
+unless the factor says otherwise; docs/model.md G-1 lists every factor with its reason.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from ..parameter_sets.meyer2010 import PLAUSIBLE_RANGES
+from ..params import Params
+from ..sensitivity import PROBLEM as TABLE1
+
+SCALES = ("linear", "log", "integer", "width", "choice")
+GROUPS = ("table1", "open", "structural")
+
+
+@dataclass(frozen=True)
+class Factor:
+    name: str                       # a Params field, or a Table 1 width (lt_base_width, lt_peak_width)
+    scale: str                      # one of SCALES
+    low: float = 0.0                # range in the units of the field (a factor of the width for "width")
+    high: float = 1.0
+    group: str = "open"             # one of GROUPS
+    basis: str = ""                 # why this range
+    levels: tuple[str, ...] = ()    # "choice" only
+
+    def overrides(self, u: float, base: Params) -> dict[str, Any]:
+        """The Params fields this factor sets at unit value ``u`` in [0, 1]."""
+        if not 0.0 <= u <= 1.0:
+            raise ValueError(f"factor {self.name}: unit value {u} outside [0, 1]")
+        if self.scale == "choice":
+            return {self.name: self.levels[min(int(u * len(self.levels)), len(self.levels) - 1)]}
+        if self.scale == "log":
+            lo, hi = math.log(self.low), math.log(self.high)
+            value = math.exp(lo + u * (hi - lo))
+        else:
+            value = self.low + u * (self.high - self.low)
+        if self.scale == "integer":
+            return {self.name: int(round(value))}
+        if self.scale == "width":
+            fields = next(e.fields for e in TABLE1 if e.name == self.name)
+            lo, hi = (float(getattr(base, f)) for f in fields)
+            mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo) * value
+            return {fields[0]: mid - half, fields[1]: mid + half}
+        return {self.name: float(f"{value:.6g}")}
+
+    def describe(self) -> str:
+        """The range as text, e.g. '0.1-5 (log)' or 'linear / exponential'."""
+        if self.scale == "choice":
+            return " / ".join(self.levels)
+        unit = " x width" if self.scale == "width" else ""
+        return f"{self.low:g}-{self.high:g}{unit} ({self.scale})"
+
+
+def _plausible(name: str, group: str, **kw: Any) -> Factor:
+    lo, hi, basis = PLAUSIBLE_RANGES[name]
+    scale = "log" if lo > 0 and hi / lo >= 4 else "linear"
+    return Factor(name=name, scale=kw.pop("scale", scale), low=kw.pop("low", lo), high=kw.pop("high", hi),
+                  group=group, basis=kw.pop("basis", basis), **kw)
+
+
+def _catalogue() -> tuple[Factor, ...]:
+    out: list[Factor] = []
+    for e in TABLE1:
+        if e.kind == "width":
+            # Table 1 confidence 4: the base width is the filament lengths (+-10 %); the peak
+            # width (bare zone) is less certain, +-50 %
+            lo, hi = (0.9, 1.1) if e.name == "lt_base_width" else (0.5, 1.5)
+            out.append(Factor(e.name, "width", lo, hi, "table1",
+                              f"Table 1 confidence {e.confidence}: x{lo:g}-{hi:g} about the midpoint"))
+        elif e.kind == "integer":
+            ref = int(getattr(Params(), e.name))
+            out.append(Factor(e.name, "integer", round(0.9 * ref), round(1.1 * ref), "table1",
+                              "the model's mesh: Table 1's own +-10 %"))
+        else:
+            out.append(_plausible(e.name, "table1"))
+    for name in ("lt_knee_um", "lt_knee_force", "fv_lengthening_slope_ratio", "fv_lengthening_max",
+                 "se_extension_at_p0_um", "passive_stress_at_m_kPa", "lambda_variation",
+                 "ecm_lambda_um", "mesh_depth_um", "tendon_length_um", "desmin_filament_diameter_nm",
+                 "activation_time_constant_s", "placement_sd_links"):
+        out.append(_plausible(name, "open"))
+    out += [
+        Factor("ecm_model", "choice", group="structural", levels=("linear", "exponential"),
+               basis="M-7: the paper calls the ECM value a modulus but gives no law"),
+        Factor("myofibril_section", "choice", group="structural", levels=("slice", "circle"),
+               basis="M-17: a 2D slice or a round myofibril"),
+        Factor("placement_columns", "choice", group="structural", levels=("natural", "rotated"),
+               basis="M-18: how link ids run within an interface in the placement vector"),
+    ]
+    return tuple(out)
+
+
+FACTORS: tuple[Factor, ...] = _catalogue()
+NAMES: tuple[str, ...] = tuple(f.name for f in FACTORS)
+_BY_NAME = {f.name: f for f in FACTORS}
+
+
+def factor(name: str) -> Factor:
+    try:
+        return _BY_NAME[name]
+    except KeyError:
+        raise KeyError(f"unknown factor {name!r}; known: {', '.join(NAMES)}") from None
+
+
+def select(names: Sequence[str] | str) -> tuple[Factor, ...]:
+    """The factors named (in catalogue order), or all of them for ``"all"``."""
+    if names == "all":
+        return FACTORS
+    unknown = [n for n in names if n not in _BY_NAME]
+    if unknown:
+        raise KeyError(f"unknown factor(s) {', '.join(map(repr, unknown))}; known: {', '.join(NAMES)}")
+    return tuple(f for f in FACTORS if f.name in set(names))
+
+
+def point_overrides(factors: Sequence[Factor], unit_row: Sequence[float], base: Params) -> dict[str, Any]:
+    """Params fields of one sample point (unit values aligned with ``factors``)."""
+    out: dict[str, Any] = {}
+    for f, u in zip(factors, unit_row, strict=True):
+        out.update(f.overrides(float(u), base))
+    return out

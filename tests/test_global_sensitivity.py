@@ -1,0 +1,226 @@
+"""The global study (fiber.global_sensitivity): factors, design, points, SALib analysis, workflow."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+import fiber
+from fiber.design import DesignError
+from fiber.errors import SimulationError
+from fiber.global_sensitivity import FACTORS, OUTPUTS, GlobalStudy, analysis, evaluate
+from fiber.global_sensitivity import factors as ff
+from fiber.parameter_sets.meyer2010 import PLAUSIBLE_RANGES
+from fiber.plausibility import parameter_warnings
+
+REPO = Path(__file__).resolve().parents[1]
+CONFIG = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+
+
+def _config(**block) -> dict:
+    c = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    c["global_sensitivity"] = {"enabled": True, **block}
+    return c
+
+
+# ------------------------------------------------------------------ factors
+
+@pytest.mark.parametrize("f", FACTORS, ids=lambda f: f.name)
+def test_every_factor_stays_inside_its_plausible_range(f):
+    base = fiber.Params()
+    for u in (0.0, 1 / 3, 0.5, 2 / 3, 1.0):
+        over = f.overrides(u, base)
+        params = base.replace(**over)
+        assert not parameter_warnings(params), (f.name, u, over)
+        for name, value in over.items():
+            if name in PLAUSIBLE_RANGES:
+                lo, hi, _ = PLAUSIBLE_RANGES[name]
+                assert lo <= value <= hi
+
+
+def test_factor_scales_map_the_unit_interval_as_documented():
+    base = fiber.Params()
+    log = ff.factor("desmin_modulus_MPa")
+    assert log.overrides(0.0, base) == {"desmin_modulus_MPa": 1.0}
+    assert log.overrides(1.0, base) == {"desmin_modulus_MPa": 20.0}
+    assert log.overrides(0.5, base)["desmin_modulus_MPa"] == pytest.approx(math.sqrt(20.0), rel=1e-5)
+    lin = ff.factor("lambda_variation")
+    assert lin.overrides(0.5, base) == {"lambda_variation": 0.05}
+    width = ff.factor("lt_peak_width").overrides(1.0, base)
+    mid = 0.5 * (base.lt_plateau_start_um + base.lt_plateau_end_um)
+    assert 0.5 * (width["lt_plateau_start_um"] + width["lt_plateau_end_um"]) == pytest.approx(mid)
+    assert width["lt_plateau_end_um"] - width["lt_plateau_start_um"] == pytest.approx(
+        1.5 * (base.lt_plateau_end_um - base.lt_plateau_start_um))
+    assert [ff.factor("n_myofibrils").overrides(u, base)["n_myofibrils"] for u in (0, 0.5, 1)] == [9, 10, 11]
+    choice = ff.factor("ecm_model")
+    assert [choice.overrides(u, base)["ecm_model"] for u in (0, 1 / 3, 2 / 3, 1)] == \
+        ["linear", "linear", "exponential", "exponential"]
+    with pytest.raises(ValueError, match="outside"):
+        log.overrides(1.5, base)
+
+
+def test_unknown_factor_names_are_refused_with_the_known_ones():
+    with pytest.raises(KeyError, match="known: myofibril_spacing_nm"):
+        ff.select(["desmin_modulus_MPa", "no_such_constant"])
+
+
+# ------------------------------------------------------------------ the design object
+
+@pytest.mark.parametrize("block, key", [
+    ({"factors": ["desmin_modulus_MPa", "bogus"]}, "global_sensitivity.factors"),
+    ({"factors": ["desmin_modulus_MPa"]}, "global_sensitivity.factors"),
+    ({"sobol": {"base_samples": 12}}, "global_sensitivity.sobol.base_samples"),
+    ({"sobol": {"factors": ["nope", "desmin_modulus_MPa"]}}, "global_sensitivity.sobol.factors"),
+    ({"factors": ["desmin_modulus_MPa", "ecm_model"], "sobol": {"n_factors": 3}},
+     "global_sensitivity.sobol.n_factors"),
+])
+def test_bad_study_config_names_its_key(block, key):
+    with pytest.raises(DesignError) as exc:
+        GlobalStudy(_config(**block))
+    assert exc.value.key == key
+
+
+def test_disabled_study_needs_no_block():
+    study = GlobalStudy(CONFIG)
+    assert not study.enabled
+
+
+def test_points_are_the_salib_sample_and_deterministic():
+    study = GlobalStudy(_config(morris={"trajectories": 3}))
+    pts = study.points("morris")
+    assert len(pts) == study.n_points("morris") == 3 * (len(FACTORS) + 1)
+    assert [p.overrides for p in pts] == [p.overrides for p in GlobalStudy(_config(morris={"trajectories": 3})).points("morris")]
+    other = GlobalStudy(_config(morris={"trajectories": 3, "seed": 2})).points("morris")
+    assert [p.unit for p in pts] != [p.unit for p in other]
+    # a Morris trajectory moves one factor per step
+    steps = np.abs(np.diff(np.array([p.unit for p in pts[: len(FACTORS) + 1]]), axis=0))
+    assert ((steps > 0).sum(axis=1) == 1).all()
+    # every point is a valid, plausible parameter set
+    for p in pts:
+        assert not parameter_warnings(fiber.Params.create(**p.overrides))
+    sobol = study.points("sobol", selected=["desmin_modulus_MPa", "ecm_stress_at_slmax_kPa"])
+    assert len(sobol) == 16 * 4
+    assert {k for p in sobol for k in p.overrides} <= {"desmin_modulus_MPa", "ecm_stress_at_slmax_kPa"}
+
+
+def test_default_point_is_the_base_parameter_set():
+    c = _config()
+    c["model"] = {"n_myofibrils": 4}
+    (pt,) = GlobalStudy(c).points("default")
+    assert pt.overrides == {"n_myofibrils": 4} and pt.unit == ()
+
+
+# ------------------------------------------------------------------ one point
+
+TINY = {"n_myofibrils": 3, "n_sarcomeres": 8}
+FE = fiber.FixedEnd.create(activation_duration_s=0.05)
+PS = fiber.PassiveStretch.create(sl_end_um=3.5)
+
+
+def test_a_point_runs_every_condition_and_judges_it_like_the_validation():
+    r = evaluate.evaluate_point(TINY, [1, 2], FE, PS)
+    assert r.error is None
+    assert len(r.runs) == 2 * 14
+    assert set(r.outputs) == set(OUTPUTS)
+    finite = {k for k, v in r.outputs.items() if math.isfinite(v)}
+    assert {"wt_stress_kPa", "deficit_percent", "att_interfaces", "passive_stagger_null_um"} <= finite
+    # the ECM-interface condition holds exactly the links of the two ECM interfaces
+    assert r.runs.loc[r.runs["placement"] == "nearest_ecm", "n_links"].eq(2 * (8 - 1)).all()
+    assert set(r.verdicts) == set(evaluate.FINDINGS)
+    report = r.findings.set_index("id")["verdict"]
+    assert r.verdicts["1"] == (report["1 [myofibril force]"] == "pass")
+    assert r.outputs["n_pass"] == sum(v is True for v in r.verdicts.values())
+
+
+def test_a_failed_run_gives_nan_outputs_and_names_the_run(monkeypatch):
+    real = evaluate.run_one
+
+    def failing(spec):
+        if spec.placement == "central" and spec.desmin_fraction == 0.5:
+            raise SimulationError("element length 0.1 um left 0.2-15 um", 0.4, 2, 3)
+        return real(spec)
+
+    monkeypatch.setattr(evaluate, "run_one", failing)
+    r = evaluate.evaluate_point(TINY, [1], FE, PS)
+    assert "fixed-end run, desmin 0.5 central, seed 1" in r.error and "element length" in r.error
+    readings = {"ecm_modulus_at_activation_MPa", "readings_plausible"}
+    assert all(math.isnan(v) for k, v in r.outputs.items() if k not in readings)
+    assert r.outputs["readings_plausible"] == 1.0
+    assert all(v is None for v in r.verdicts.values())
+
+
+def test_point_file_round_trip_and_no_temporary_left(tmp_path):
+    c = _config(factors=["desmin_modulus_MPa", "placement_sd_links"])
+    c["model"] = dict(TINY)
+    study = GlobalStudy(c, out_dir=str(tmp_path))
+    pt = study.points("morris")[0]
+    result = evaluate.PointResult(outputs={k: 1.0 for k in OUTPUTS}, verdicts=dict.fromkeys(evaluate.FINDINGS, True),
+                                  runs=pd.DataFrame({"seed": [1]}), findings=pd.DataFrame(), wall_s=0.5,
+                                  meta={"code": "abc"})
+    path = study.point_path("morris", pt.index)
+    study.write_point(pt, result, path)
+    assert [p.name for p in Path(path).parent.iterdir()] == [Path(path).name]
+    m = study.read_point(path)
+    assert m["overrides"] == pt.overrides and m["unit"] == list(pt.unit)
+    table = analysis.collect(study, "morris")
+    assert table.loc[0, "u_desmin_modulus_MPa"] == pt.unit[0]
+    assert table.loc[0, "pass_12"] == 1.0 and table.loc[0, "error"] == ""
+
+
+# ------------------------------------------------------------------ analysis against known functions
+
+def _synthetic(study, stage, selected=None):
+    """A table of points whose outputs are known functions of the unit values."""
+    pts = study.points(stage, selected)
+    names = [f.name for f in study.stage_factors(stage, selected)]
+    u = np.array([p.unit for p in pts])
+    table = pd.DataFrame(u, columns=[f"u_{n}" for n in names])
+    table["point"] = range(len(pts))
+    for out in OUTPUTS:
+        table[out] = 0.0
+    a, b = u[:, 0], u[:, 1]
+    table["deficit_percent"] = 10 * a + 2 * b        # additive: S1 = ST, 25:1 in variance
+    table["att_ecm_1"] = a * b                        # pure interaction between the first two
+    return table
+
+
+def test_morris_ranks_factors_by_their_effect_and_selects_the_leaders():
+    c = _config(factors=["desmin_modulus_MPa", "ecm_stress_at_slmax_kPa", "placement_sd_links"],
+                morris={"trajectories": 8}, sobol={"n_factors": 2})
+    study = GlobalStudy(c)
+    res = analysis.analyze(study, "morris", _synthetic(study, "morris"))
+    d = res[res["output"] == "deficit_percent"].set_index("factor")
+    assert d.loc["desmin_modulus_MPa", "mu_star"] == pytest.approx(10, rel=1e-9)
+    assert d.loc["ecm_stress_at_slmax_kPa", "mu_star"] == pytest.approx(2, rel=1e-9)
+    assert d.loc["placement_sd_links", "mu_star"] == 0
+    assert d["sigma"].max() == pytest.approx(0, abs=1e-9)  # linear: no spread of the effects
+    inter = res[res["output"] == "att_ecm_1"].set_index("factor")
+    assert inter.loc["desmin_modulus_MPa", "sigma"] > 0
+    assert analysis.select_factors(study, res) == ["desmin_modulus_MPa", "ecm_stress_at_slmax_kPa"]
+
+
+def test_morris_leaves_out_trajectories_with_a_failed_point():
+    c = _config(factors=["desmin_modulus_MPa", "ecm_stress_at_slmax_kPa"], morris={"trajectories": 6})
+    study = GlobalStudy(c)
+    table = _synthetic(study, "morris")
+    table.loc[4, "deficit_percent"] = np.nan  # in the second trajectory (3 points each)
+    res = analysis.analyze(study, "morris", table, outputs=["deficit_percent"])
+    assert (res["trajectories"] == 5).all()
+    assert res.set_index("factor").loc["desmin_modulus_MPa", "mu_star"] == pytest.approx(10)
+
+
+def test_sobol_indices_of_an_additive_function():
+    c = _config(factors=["desmin_modulus_MPa", "ecm_stress_at_slmax_kPa"],
+                sobol={"base_samples": 256, "factors": ["desmin_modulus_MPa", "ecm_stress_at_slmax_kPa"]})
+    study = GlobalStudy(c)
+    res = analysis.analyze(study, "sobol", _synthetic(study, "sobol"), outputs=["deficit_percent"])
+    s = res.set_index("factor")
+    # variances 100/12 and 4/12: S1 = ST = 25/26 and 1/26
+    assert s.loc["desmin_modulus_MPa", "S1"] == pytest.approx(25 / 26, abs=0.05)
+    assert s.loc["ecm_stress_at_slmax_kPa", "ST"] == pytest.approx(1 / 26, abs=0.02)
+    assert (s["ST_conf"] > 0).all()
