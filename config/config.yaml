@@ -1,6 +1,10 @@
 # Full reproduction of Meyer et al. (2010), Biophys J 98:258 (10 x 200 mesh).
 # Validated against workflow/schemas/config.schema.yaml before any job starts.
 
+# What `snakemake` builds: the paper's reproduction; config/global.yaml switches to the
+# global sensitivity study (global_sensitivity block below, off here).
+targets: [reproduction]
+
 # Integrator passed to fiber.simulate ("default", "paper", ...).
 integrator: default
 
@@ -84,3 +88,7 @@ figures:
   fig7:
     colors: {random: "#1f4fd1", ecm: "#d62728", central: "#000000", nearest_ecm: "#ff7f0e"}
   length_tension: {}
+
+# Global sensitivity study (fiber.global_sensitivity); settings in config/global.yaml.
+global_sensitivity:
+  enabled: false

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 from pathlib import Path
 
 import numpy as np
@@ -224,3 +225,44 @@ def test_sobol_indices_of_an_additive_function():
     assert s.loc["desmin_modulus_MPa", "S1"] == pytest.approx(25 / 26, abs=0.05)
     assert s.loc["ecm_stress_at_slmax_kPa", "ST"] == pytest.approx(1 / 26, abs=0.02)
     assert (s["ST_conf"] > 0).all()
+
+
+# ------------------------------------------------------------------ the workflow
+
+@pytest.mark.slow
+def test_global_smoke_workflow_and_its_reruns(tmp_path):
+    from test_workflow import _copy_repo, _dry_jobs, _snakemake
+
+    repo = _copy_repo(tmp_path / "repo")
+    t0 = time.perf_counter()
+    proc = _snakemake(repo, "-j2", "--configfile", "config/global_smoke.yaml")
+    assert proc.returncode == 0, proc.stderr[-5000:]
+    assert time.perf_counter() - t0 < 300
+    cfg = yaml.safe_load((repo / "config" / "global_smoke.yaml").read_text())["global_sensitivity"]
+    k = len(cfg["factors"])
+    points = pd.read_parquet(repo / "results/global/morris_points.parquet")
+    assert len(points) == cfg["morris"]["trajectories"] * (k + 1)
+    assert (points["error"] == "").all()
+    sobol = pd.read_parquet(repo / "results/global/sobol.parquet")
+    assert set(sobol["factor"]) == set(yaml.safe_load(
+        (repo / "results/global/morris/selected_factors.json").read_text())["factors"])
+    page = (repo / "results/global_sensitivity.md").read_text()
+    assert "## Screening (Morris)" in page and "## Sobol indices" in page
+    for f in cfg["factors"]:
+        assert f"`{f}`" in page
+    for fig in ("global_morris", "global_sobol"):
+        assert (repo / f"results/figures/{fig}.png").stat().st_size > 10_000
+    # the reproduction's outputs are not built by this config
+    assert not (repo / "results/validation.md").exists()
+
+    # editing the analysis reruns the analyses and the page, no point
+    path = repo / "src/fiber/global_sensitivity/analysis.py"
+    path.write_text(path.read_text() + "\n# edited\n")
+    rules = {r for r, _ in _dry_jobs(repo, "config/global_smoke.yaml")}
+    assert rules == {"global_default", "global_screening", "global_sobol", "global_report", "all"}
+    path = repo / "src/fiber/global_sensitivity/report.py"
+    path.write_text(path.read_text() + "\n# edited\n")
+    (repo / "src/fiber/global_sensitivity/analysis.py").write_text(
+        (REPO / "src/fiber/global_sensitivity/analysis.py").read_text())
+    rules = {r for r, _ in _dry_jobs(repo, "config/global_smoke.yaml")}
+    assert rules == {"global_report", "all"}

@@ -11,6 +11,7 @@ from snakemake.exceptions import WorkflowError
 
 import fiber
 from fiber.design import Design, DesignError
+from fiber.global_sensitivity import GlobalStudy
 from fiber.figures import FIG2_FIELDS
 
 RUNS_DIR = "results/runs"
@@ -29,6 +30,18 @@ try:
     DESIGN = Design(config, runs_dir=RUNS_DIR)
 except DesignError as exc:
     config_error(exc.key, str(exc).split(": ", 1)[1])
+
+TARGETS = config.get("targets", ["reproduction"])
+GLOBAL_DIR = "results/global"
+try:
+    GLOBAL = GlobalStudy(config, out_dir=GLOBAL_DIR)
+except DesignError as exc:
+    config_error(exc.key, str(exc).split(": ", 1)[1])
+if "global_sensitivity" in TARGETS and not GLOBAL.enabled:
+    config_error(
+        "targets",
+        "global_sensitivity is a target but global_sensitivity.enabled is false",
+    )
 
 BASE = DESIGN.base
 FIXED_END = DESIGN.fixed_end

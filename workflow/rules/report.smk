@@ -2,6 +2,15 @@
 
 
 def all_targets():
+    out = []
+    if "reproduction" in TARGETS:
+        out += reproduction_targets()
+    if "global_sensitivity" in TARGETS:
+        out += list(global_report_outputs().values())
+    return out
+
+
+def reproduction_targets():
     out = [f"{FIGURES_DIR}/{f}.{ext}" for f in ("fig2",) for ext in ("png", "pdf")]
     out += table_outputs("passive_stagger_stats", "passive_zdisk_stats")
     out += table_outputs("fixed_end_stagger_stats", "fixed_end_zdisk_stats")

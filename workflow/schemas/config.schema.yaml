@@ -40,6 +40,44 @@ definitions:
           central: {type: string}
           nearest_ecm: {type: string}
 properties:
+  targets:
+    type: array
+    items: {type: string, enum: [reproduction, global_sensitivity]}
+    uniqueItems: true
+    minItems: 1
+    description: what `snakemake` builds by default; the paper's reproduction unless set
+  global_sensitivity:
+    type: object
+    additionalProperties: false
+    required: [enabled]
+    properties:
+      enabled: {type: boolean}
+      factors:
+        description: all, or a list of fiber.global_sensitivity.factors.NAMES
+        oneOf:
+          - {type: string, enum: [all]}
+          - {type: array, items: {type: string}, uniqueItems: true, minItems: 2}
+      seeds: {$ref: "#/definitions/seeds"}
+      morris:
+        type: object
+        additionalProperties: false
+        properties:
+          trajectories: {type: integer, minimum: 2, maximum: 1000}
+          levels: {type: integer, minimum: 2, maximum: 20}
+          seed: {type: integer, minimum: 0}
+      sobol:
+        type: object
+        additionalProperties: false
+        properties:
+          enabled: {type: boolean}
+          base_samples: {type: integer, minimum: 2, description: a power of 2}
+          factors:
+            description: auto (the leading n_factors of the screening), or a list of factor names
+            oneOf:
+              - {type: string, enum: [auto]}
+              - {type: array, items: {type: string}, uniqueItems: true, minItems: 2}
+          n_factors: {type: integer, minimum: 2}
+          seed: {type: integer, minimum: 0}
   integrator:
     type: string
     description: integrator name passed to fiber.simulate (checked against fiber.solvers.INTEGRATORS in workflow/rules/common.smk)

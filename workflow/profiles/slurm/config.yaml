@@ -94,6 +94,19 @@ set-resources:
   aggregate_mesh:
     mem_mb: 1000
     runtime: 5
+  # global study (config/global.yaml): one point is 28 runs of 10 x 200, 8-70 s here
+  global_point:
+    mem_mb: 1000
+    runtime: 15
+  global_point_sobol:
+    mem_mb: 1000
+    runtime: 15
+  global_screening:
+    mem_mb: 1000
+    runtime: 5
+  global_sobol:
+    mem_mb: 1000
+    runtime: 5
 
 # ---- grouping of short jobs -------------------------------------------------
 # Every simulation job is a batch of seconds to a minute (68 batches of 358
@@ -106,6 +119,9 @@ set-resources:
 #     config/smoke.yaml);
 #   - "post": all aggregates and figures run together in one SLURM job once the
 #     runs they need exist.
+# The global study (config/global.yaml) adds its Morris points to "sim", its Sobol points to
+# "sobol" (they wait for the screening, which is a SLURM job of its own) and its analyses and
+# page to "post".
 # cores: 1 makes each group job a single-CPU job that runs its members one after
 # the other (snakemake stacks group members in series up to --cores, and sums
 # their runtime): small jobs like that fit into any gap of a busy cluster, and
@@ -121,6 +137,8 @@ groups:
   - simulate_sensitivity=sim
   - simulate_length_tension=sim
   - simulate_mesh=sim
+  - global_point=sim
+  - global_point_sobol=sobol
   - aggregate_passive=post
   - aggregate_fixed_end=post
   - aggregate_stress=post
@@ -134,9 +152,13 @@ groups:
   - fig6=post
   - fig7=post
   - fig_length_tension=post
+  - global_default=post
+  - global_sobol=post
+  - global_report=post
 group-components:
   - sim=3
   - post=20
+  - sobol=3
 # (Alternative without groups: slurm-array-jobs: all submits each rule's ready
 # jobs as one SLURM job array; every run is then still its own array task.)
 

@@ -1,0 +1,24 @@
+# Global sensitivity study (fiber.global_sensitivity; docs/pipeline.md, docs/model.md G-1):
+#   snakemake -j2 --configfile config/global.yaml
+# Merged over config/config.yaml: the same parameter set, 10 x 200 mesh and protocols.
+targets: [global_sensitivity]
+global_sensitivity:
+  enabled: true
+  # every factor of docs/model.md G-1 (fiber.global_sensitivity.factors.NAMES), or a list
+  factors: all
+  # seeds per point (1..n), common to all points; each point runs 14 conditions per seed
+  seeds: 2
+  # Morris screening: trajectories x (factors + 1) points
+  morris:
+    trajectories: 4
+    levels: 4
+    seed: 1
+  # Sobol indices (Saltelli, first and total order): base_samples x (factors + 2) points, on
+  # the n_factors leading factors of the screening ("auto") or a list. 8 is a reduced count
+  # for one machine; docs/pipeline.md sizes the full stage for a cluster.
+  sobol:
+    enabled: true
+    base_samples: 8
+    factors: auto
+    n_factors: 6
+    seed: 1

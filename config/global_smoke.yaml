@@ -1,0 +1,23 @@
+# Smoke test of the global sensitivity study: the same DAG on a 4 x 20 mesh, 4 factors.
+#   snakemake -j2 --configfile config/global_smoke.yaml      (~1 min)
+targets: [global_sensitivity]
+model:
+  n_myofibrils: 4
+  n_sarcomeres: 20
+protocols:
+  fixed_end:
+    activation_duration_s: 0.3
+global_sensitivity:
+  enabled: true
+  factors: [desmin_modulus_MPa, ecm_stress_at_slmax_kPa, placement_sd_links, ecm_model]
+  seeds: 2
+  morris:
+    trajectories: 2
+    levels: 4
+    seed: 1
+  sobol:
+    enabled: true
+    base_samples: 2
+    factors: auto
+    n_factors: 2
+    seed: 1
