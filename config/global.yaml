@@ -2,6 +2,12 @@
 #   snakemake -j2 --configfile config/global.yaml
 # Merged over config/config.yaml: the same parameter set, 10 x 200 mesh and protocols.
 targets: [global_sensitivity]
+# The screening mesh: 5 x 100, the mesh check's 0.5x (same qualitative effects, finding 11). At
+# the paper's 10 x 200 part of the factor space pops sarcomeres through the whole activation
+# (a point there takes ~25 min, docs/pipeline.md); delete this block for 10 x 200 on a cluster.
+model:
+  n_myofibrils: 5
+  n_sarcomeres: 100
 global_sensitivity:
   enabled: true
   # every factor of docs/model.md G-1 (fiber.global_sensitivity.factors.NAMES), or a list
@@ -21,4 +27,10 @@ global_sensitivity:
     base_samples: 8
     factors: auto
     n_factors: 6
+    seed: 1
+  # joint calibration: a set proposed by a surrogate fitted to all points, then simulated with
+  # this many seeds beside the default set (fiber.global_sensitivity.calibration)
+  calibration:
+    enabled: true
+    seeds: 10
     seed: 1

@@ -21,3 +21,6 @@ global_sensitivity:
     factors: auto
     n_factors: 2
     seed: 1
+  calibration:
+    enabled: true
+    seeds: 2

@@ -58,6 +58,9 @@ def test_factor_scales_map_the_unit_interval_as_documented():
     assert width["lt_plateau_end_um"] - width["lt_plateau_start_um"] == pytest.approx(
         1.5 * (base.lt_plateau_end_um - base.lt_plateau_start_um))
     assert [ff.factor("n_myofibrils").overrides(u, base)["n_myofibrils"] for u in (0, 0.5, 1)] == [9, 10, 11]
+    # mesh sizes scale the study's own mesh
+    half = base.replace(n_myofibrils=5, n_sarcomeres=100)
+    assert [ff.factor("n_sarcomeres").overrides(u, half)["n_sarcomeres"] for u in (0, 0.5, 1)] == [90, 100, 110]
     choice = ff.factor("ecm_model")
     assert [choice.overrides(u, base)["ecm_model"] for u in (0, 1 / 3, 2 / 3, 1)] == \
         ["linear", "linear", "exponential", "exponential"]
@@ -227,6 +230,59 @@ def test_sobol_indices_of_an_additive_function():
     assert (s["ST_conf"] > 0).all()
 
 
+# ------------------------------------------------------------------ joint calibration
+
+def test_violation_is_zero_exactly_inside_every_target_interval():
+    from fiber.global_sensitivity import calibration as cal
+
+    inside = {"deficit_percent": 20.0, "att_ecm_1": 40.0, "att_random_1": 10.0, "att_central_1": 0.0,
+              "att_ecm_50": 97.0, "att_random_50": 88.0, "att_central_90": 90.0, "att_interfaces": 95.0,
+              "passive_sl_cv_percent": 1.0}
+    assert float(cal.violation(inside)) == 0.0
+    # 5 %-points below the 1 % ECM interval: half a unit (violations count in 10 %-points)
+    assert float(cal.violation({**inside, "att_ecm_1": 20.0})) == pytest.approx(0.5)
+    assert float(cal.violation({**inside, "passive_sl_cv_percent": 3.0})) == pytest.approx(1.0)
+
+
+def test_unit_of_inverts_every_factor_at_the_default_set():
+    base = fiber.Params()
+    for f in FACTORS:
+        u = f.unit_of(base)
+        back = base.replace(**f.overrides(u, base))
+        for k, v in f.overrides(u, base).items():
+            ref = getattr(base, k)
+            if isinstance(ref, str):
+                assert v == ref
+            elif f.scale == "integer":
+                assert v == ref
+            else:
+                assert v == pytest.approx(ref, rel=1e-5), (f.name, k)
+        assert back is not None
+
+
+def test_the_surrogate_finds_a_set_meeting_a_target_the_samples_bracket():
+    """A synthetic landscape: the deficit grows with the desmin modulus; the optimiser must
+    put it inside 10-30 % and say so in its prediction."""
+    from fiber.global_sensitivity import calibration as cal
+
+    c = _config(factors=["desmin_modulus_MPa", "ecm_stress_at_slmax_kPa"], morris={"trajectories": 10})
+    study = GlobalStudy(c)
+    table = _synthetic(study, "morris").assign(error="", readings_plausible=1.0)
+    u = table["u_desmin_modulus_MPa"]
+    table["deficit_percent"] = 40.0 * u                      # 10-30 % for u in 0.25-0.75
+    for out, good in (("att_ecm_1", 40.0), ("att_random_1", 10.0), ("att_central_1", 0.0), ("att_ecm_50", 97.0),
+                      ("att_random_50", 88.0), ("att_central_90", 90.0), ("att_interfaces", 95.0),
+                      ("passive_sl_cv_percent", 1.0)):
+        table[out] = good
+    prop = cal.propose(study, table, ["desmin_modulus_MPa", "ecm_stress_at_slmax_kPa"])
+    assert prop["predicted_violation"] == pytest.approx(0.0, abs=1e-6)
+    assert 10.0 <= prop["predicted"]["deficit_percent"] <= 30.0
+    assert 0.2 <= prop["unit"][0] <= 0.8
+    lo, hi = 1.0, 20.0
+    assert lo <= prop["overrides"]["desmin_modulus_MPa"] <= hi
+    assert prop["loo_rmse"]["deficit_percent"] < 1.0
+
+
 # ------------------------------------------------------------------ the workflow
 
 @pytest.mark.slow
@@ -247,7 +303,10 @@ def test_global_smoke_workflow_and_its_reruns(tmp_path):
     assert set(sobol["factor"]) == set(yaml.safe_load(
         (repo / "results/global/morris/selected_factors.json").read_text())["factors"])
     page = (repo / "results/global_sensitivity.md").read_text()
-    assert "## Screening (Morris)" in page and "## Sobol indices" in page
+    assert "## Screening (Morris)" in page and "## Sobol indices" in page and "## Joint calibration" in page
+    checked = pd.read_parquet(repo / "results/global/calibration_points.parquet").set_index("set")
+    assert set(checked.index) == {"default", "calibrated"} and (checked["seeds"] == 2).all()
+    assert (checked["error"] == "").all()
     for f in cfg["factors"]:
         assert f"`{f}`" in page
     for fig in ("global_morris", "global_sobol"):
@@ -259,7 +318,8 @@ def test_global_smoke_workflow_and_its_reruns(tmp_path):
     path = repo / "src/fiber/global_sensitivity/analysis.py"
     path.write_text(path.read_text() + "\n# edited\n")
     rules = {r for r, _ in _dry_jobs(repo, "config/global_smoke.yaml")}
-    assert rules == {"global_default", "global_screening", "global_sobol", "global_report", "all"}
+    assert rules == {"global_default", "global_screening", "global_sobol", "global_calibration",
+                     "global_report", "all"}
     path = repo / "src/fiber/global_sensitivity/report.py"
     path.write_text(path.read_text() + "\n# edited\n")
     (repo / "src/fiber/global_sensitivity/analysis.py").write_text(

@@ -45,7 +45,11 @@ POSTPROCESSING: dict[str, tuple[str, ...]] = {
     "global": _GLOBAL_POINT,
     # the analysis and the report only read the points: editing them reruns no point
     "global_analysis": (*_GLOBAL_POINT, "global_sensitivity/analysis.py"),
-    "global_report": (*_GLOBAL_POINT, "global_sensitivity/analysis.py", "global_sensitivity/report.py"),
+    # the calibration proposes a set and simulates it
+    "global_calibration": (*_GLOBAL_POINT, "global_sensitivity/analysis.py",
+                           "global_sensitivity/calibration.py"),
+    "global_report": (*_GLOBAL_POINT, "global_sensitivity/analysis.py", "global_sensitivity/calibration.py",
+                      "global_sensitivity/report.py"),
 }
 # Never imported by the workflow's jobs. The CLI and the calibration study are not used by the
 # workflow at all; the design is read when Snakemake builds the DAG, and what it decides for a

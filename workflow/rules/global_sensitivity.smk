@@ -12,7 +12,8 @@ def sobol_selection_input():
 
 def global_point_params(stage):
     """What a point depends on: its sample row (Morris and the default point; Sobol rows follow
-    from the selection input and the stage settings), the seeds, protocols and integrator."""
+    from the selection input and the stage settings), the seeds, protocols and integrator.
+    """
 
     def params(wildcards):
         common = {
@@ -144,6 +145,37 @@ rule global_sobol:
         "../scripts/global_analysis.py"
 
 
+# Joint calibration: a set proposed from all points, simulated with more seeds beside the
+# default set.
+rule global_calibration:
+    input:
+        **(
+            {"sobol_points": f"{GLOBAL_DIR}/sobol_points.parquet"}
+            if GLOBAL.sobol["enabled"]
+            else {}
+        ),
+        morris_points=f"{GLOBAL_DIR}/morris_points.parquet",
+        selected=GLOBAL.selected_path(),
+    output:
+        summary=f"{GLOBAL_DIR}/calibration.json",
+        checked=f"{GLOBAL_DIR}/calibration_points.parquet",
+        checked_csv=f"{GLOBAL_DIR}/calibration_points.csv",
+    log:
+        f"{LOGS_DIR}/global_calibration.log",
+    benchmark:
+        f"{BENCH_DIR}/global_calibration.tsv"
+    conda:
+        "../envs/fiber.yaml"
+    threads: 2
+    params:
+        code=fiber.provenance.source_fingerprint("global_calibration"),
+        out_dir=GLOBAL_DIR,
+        calibration=GLOBAL.calibration,
+        seeds=GLOBAL.seeds,
+    script:
+        "../scripts/global_calibration.py"
+
+
 def global_report_inputs():
     out = {
         "morris_points": f"{GLOBAL_DIR}/morris_points.parquet",
@@ -154,6 +186,9 @@ def global_report_inputs():
     if GLOBAL.sobol["enabled"]:
         out["sobol_points"] = f"{GLOBAL_DIR}/sobol_points.parquet"
         out["sobol"] = f"{GLOBAL_DIR}/sobol.parquet"
+    if GLOBAL.calibration["enabled"]:
+        out["calibration"] = f"{GLOBAL_DIR}/calibration.json"
+        out["calibration_points"] = f"{GLOBAL_DIR}/calibration_points.parquet"
     return out
 
 

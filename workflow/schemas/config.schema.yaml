@@ -78,6 +78,13 @@ properties:
               - {type: array, items: {type: string}, uniqueItems: true, minItems: 2}
           n_factors: {type: integer, minimum: 2}
           seed: {type: integer, minimum: 0}
+      calibration:
+        type: object
+        additionalProperties: false
+        properties:
+          enabled: {type: boolean}
+          seeds: {$ref: "#/definitions/seeds"}
+          seed: {type: integer, minimum: 0, description: seed of the optimiser}
   integrator:
     type: string
     description: integrator name passed to fiber.simulate (checked against fiber.solvers.INTEGRATORS in workflow/rules/common.smk)

@@ -24,8 +24,11 @@ default = pd.read_parquet(inp.default).iloc[0].to_dict()
 save(report.morris_figure(morris), [snakemake.output.morris_png, snakemake.output.morris_pdf], dpi=150)
 if sobol is not None and len(sobol):
     save(report.sobol_figure(sobol), [snakemake.output.sobol_png, snakemake.output.sobol_pdf], dpi=150)
+cal = json.loads(Path(inp.calibration).read_text()) if "calibration" in inp.keys() else None
+checked = pd.read_parquet(inp.calibration_points) if "calibration_points" in inp.keys() else None
 page = report.to_markdown(morris_points, morris, selected, sobol_points, sobol,
-                          setup=dict(snakemake.params.setup), default_point=default)
+                          setup=dict(snakemake.params.setup), default_point=default,
+                          calibration=cal, checked=checked)
 tmp = Path(snakemake.output.page).with_suffix(".tmp")
 tmp.write_text(page)
 tmp.replace(snakemake.output.page)

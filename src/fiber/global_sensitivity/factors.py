@@ -6,7 +6,8 @@ them) and :meth:`Factor.overrides` maps a unit value to :class:`~fiber.Params` f
 - ``linear`` / ``log``: a value between ``low`` and ``high``, uniform in the value or in its
   logarithm (every range spanning a factor of 4 or more is sampled in the logarithm, so a
   decade counts the same wherever it lies), kept to 6 significant digits;
-- ``integer``: the nearest integer (mesh sizes);
+- ``integer``: a mesh size, the study's own scaled by a factor between ``low`` and ``high``
+  and rounded;
 - ``width``: Table 1's length-tension widths, scaled by the unit value's factor about their
   midpoints, as the one-at-a-time analysis does (:mod:`fiber.sensitivity`);
 - ``choice``: one of ``levels``, the unit interval cut into equal parts (a structural reading
@@ -52,8 +53,8 @@ class Factor:
             value = math.exp(lo + u * (hi - lo))
         else:
             value = self.low + u * (self.high - self.low)
-        if self.scale == "integer":
-            return {self.name: int(round(value))}
+        if self.scale == "integer":  # a mesh size: the base mesh scaled by the value, rounded
+            return {self.name: int(round(getattr(base, self.name) * value))}
         if self.scale == "width":
             fields = next(e.fields for e in TABLE1 if e.name == self.name)
             lo, hi = (float(getattr(base, f)) for f in fields)
@@ -61,11 +62,32 @@ class Factor:
             return {fields[0]: mid - half, fields[1]: mid + half}
         return {self.name: float(f"{value:.6g}")}
 
+    def unit_of(self, params: Params) -> float:
+        """The unit value at which this factor gives ``params``'s value (the inverse of
+        :meth:`overrides`, clipped to [0, 1]; a choice sits mid-interval of its level)."""
+        if self.scale == "choice":
+            k = len(self.levels)
+            return (self.levels.index(getattr(params, self.name)) + 0.5) / k
+        if self.scale == "width":
+            fields = next(e.fields for e in TABLE1 if e.name == self.name)
+            lo, hi = (float(getattr(params, f)) for f in fields)
+            ref = [float(getattr(Params(), f)) for f in fields]
+            value = (hi - lo) / (ref[1] - ref[0])
+        elif self.scale == "integer":
+            value = 1.0  # the study's own mesh
+        else:
+            value = float(getattr(params, self.name))
+        if self.scale == "log":
+            u = math.log(value / self.low) / math.log(self.high / self.low)
+        else:
+            u = (value - self.low) / (self.high - self.low)
+        return min(max(u, 0.0), 1.0)
+
     def describe(self) -> str:
         """The range as text, e.g. '0.1-5 (log)' or 'linear / exponential'."""
         if self.scale == "choice":
             return " / ".join(self.levels)
-        unit = " x width" if self.scale == "width" else ""
+        unit = {"width": " x width", "integer": " x mesh"}.get(self.scale, "")
         return f"{self.low:g}-{self.high:g}{unit} ({self.scale})"
 
 
@@ -86,9 +108,8 @@ def _catalogue() -> tuple[Factor, ...]:
             out.append(Factor(e.name, "width", lo, hi, "table1",
                               f"Table 1 confidence {e.confidence}: x{lo:g}-{hi:g} about the midpoint"))
         elif e.kind == "integer":
-            ref = int(getattr(Params(), e.name))
-            out.append(Factor(e.name, "integer", round(0.9 * ref), round(1.1 * ref), "table1",
-                              "the model's mesh: Table 1's own +-10 %"))
+            out.append(Factor(e.name, "integer", 0.9, 1.1, "table1",
+                              "the model's mesh: Table 1's own +-10 % of the study's mesh"))
         else:
             out.append(_plausible(e.name, "table1"))
     for name in ("lt_knee_um", "lt_knee_force", "fv_lengthening_slope_ratio", "fv_lengthening_max",

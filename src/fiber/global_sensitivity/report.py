@@ -8,6 +8,7 @@ workflow produces (point tables and SALib analyses of both stages).
 
 from __future__ import annotations
 
+import json
 import math
 import re
 import textwrap
@@ -154,9 +155,66 @@ def best_points(points: pd.DataFrame, n: int = 5) -> pd.DataFrame:
     return ok.sort_values(["n_pass", "deficit_percent"], ascending=False).head(n)
 
 
+def _calibration(cal: dict, checked: pd.DataFrame | None, default_point: dict | None) -> list[str]:
+    from .calibration import TARGETS
+
+    prop = cal["proposal"]
+    by = {r["finding"]: r for r in cal["findings"]}
+    sets = checked.set_index("set") if checked is not None else None
+    n_seeds = int(sets["seeds"].iloc[0]) if sets is not None else 0
+    lines = ["## Joint calibration", "",
+             f"Sampled: {cal['sampled_points']} points with every constant and every derived reading "
+             f"plausible ({cal['excluded_points']} others: a failed run, or a reading of "
+             "`fiber.validation.CHOICES` outside its range). "
+             f"Surrogate: thin-plate radial basis functions over the Sobol factors "
+             f"({', '.join(f'`{f}`' for f in prop['factors'])}), fitted to all {prop['training_points']} "
+             "simulated points; differential evolution minimises the summed distance of the target "
+             "metrics from their intervals (in 10 %-points; SL variation in %-points), with a steep penalty "
+             f"outside the readings' ranges (predicted {prop['predicted_violation']:.2f}, readings "
+             f"{prop['readings_violation']:.2g}). The proposed set and the default were then simulated with "
+             f"{n_seeds} seeds.", "",
+             "| finding | needs | pass rate over the points | best sampled alone (its metrics) | "
+             f"default, screening seeds | default, {n_seeds} seeds | proposed set, {n_seeds} seeds |",
+             "|---|---|---|---|---|---|---|"]
+
+    def verdict(v: float) -> str:
+        return "n/a" if v is None or not math.isfinite(v) else ("pass" if v == 1.0 else "fail")
+
+    for fid in FINDINGS:
+        r = by.get(fid, {})
+        metrics = ", ".join(f"`{o}` {r.get(f'best_{o}', math.nan):.3g}" for o, _, _ in TARGETS.get(fid, ()))
+        rate = f"{100 * r['rate']:.0f} % ({r['passes']})" if r.get("judged") else "n/a"
+        d2 = verdict(default_point.get(f"pass_{fid}")) if default_point else "n/a"
+        cells = [verdict(sets.loc[k, f"pass_{fid}"]) if sets is not None else "n/a" for k in ("default", "calibrated")]
+        lines.append(f"| {fid} | {FINDING_TEXT[fid]} | {rate} | {metrics or '-'} | {d2} | {cells[0]} | {cells[1]} |")
+    if sets is not None:
+        n_d, n_c = int(sets.loc["default", "n_pass"]), int(sets.loc["calibrated", "n_pass"])
+        lines += ["", f"Findings passed with {n_seeds} seeds: default {n_d}, proposed set {n_c}.", "",
+                  "| metric | default | proposed: surrogate | proposed: simulated | surrogate LOO error |",
+                  "|---|---|---|---|---|"]
+        for out, pred in prop["predicted"].items():
+            lines.append(f"| `{out}` | {_fmt(sets.loc['default', out])} | {_fmt(pred)} | "
+                         f"{_fmt(sets.loc['calibrated', out])} | {_fmt(prop['loo_rmse'].get(out, math.nan), 2)} |")
+        changed = {k: v for k, v in json.loads(sets.loc["calibrated", "overrides"]).items()}
+        lines += ["", "Proposed set (fields that differ from the default): "
+                  + ", ".join(f"`{k}` = {v:.4g}" if isinstance(v, float) else f"`{k}` = {v}"
+                              for k, v in sorted(changed.items())) + "."]
+    struct = pd.DataFrame(cal["structural"])
+    if len(struct):
+        lines += ["", "Pass rate of each finding at each level of the structural factors (all points):", "",
+                  "| factor | level | points | " + " | ".join(FINDINGS) + " |",
+                  "|---|---|---|" + "---|" * len(FINDINGS)]
+        for r in struct.to_dict(orient="records"):
+            rates = " | ".join("n/a" if not math.isfinite(r[f"rate_{f}"]) else f"{100 * r[f'rate_{f}']:.0f}"
+                               for f in FINDINGS)
+            lines.append(f"| `{r['factor']}` | {r['level']} | {r['points']} | {rates} |")
+    return lines
+
+
 def to_markdown(morris_points: pd.DataFrame, morris: pd.DataFrame, selected: Sequence[str],
                 sobol_points: pd.DataFrame | None = None, sobol: pd.DataFrame | None = None,
-                setup: dict | None = None, default_point: dict | None = None) -> str:
+                setup: dict | None = None, default_point: dict | None = None,
+                calibration: dict | None = None, checked: pd.DataFrame | None = None) -> str:
     setup = setup or {}
     lines = ["# Global sensitivity of the findings (Morris screening, Sobol indices)", ""]
     n_m = len(morris_points)
@@ -225,5 +283,7 @@ def to_markdown(morris_points: pd.DataFrame, morris: pd.DataFrame, selected: Seq
                      f"| {_fmt(r.att_ecm_1)} | {_fmt(r.att_random_50)} | {_fmt(r.att_interfaces)} |")
     if default_point:
         lines += ["", f"The default parameter set at the same seeds passes {int(default_point['n_pass'])} of these."]
+    if calibration:
+        lines += ["", *_calibration(calibration, checked, default_point)]
     return "\n".join(lines) + "\n"
 

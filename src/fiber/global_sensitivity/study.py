@@ -84,6 +84,9 @@ class GlobalStudy:
                       "factors": s.get("factors", "auto"),
                       "n_factors": int(s.get("n_factors", min(6, len(self.factors)))),
                       "seed": int(s.get("seed", 1))}
+        cal = c.get("calibration") or {}
+        self.calibration = {"enabled": bool(cal.get("enabled", True)), "seeds": int(cal.get("seeds", 10)),
+                            "seed": int(cal.get("seed", 1))}
         n = self.sobol["base_samples"]
         if n < 2 or n & (n - 1):
             raise DesignError(f"{KEY}.sobol.base_samples", f"{n} is not a power of 2 (>= 2), which "
