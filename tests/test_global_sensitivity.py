@@ -173,6 +173,8 @@ def test_point_file_round_trip_and_no_temporary_left(tmp_path):
     assert m["overrides"] == pt.overrides and m["unit"] == list(pt.unit)
     table = analysis.collect(study, "morris")
     assert table.loc[0, "u_desmin_modulus_MPa"] == pt.unit[0]
+    # the analyses use the restored stress, attenuation x deficit, in % of wild type
+    assert table.loc[0, "restored_ecm_1"] == pytest.approx(table.loc[0, "att_ecm_1"] * table.loc[0, "deficit_percent"] / 100)
     assert table.loc[0, "pass_12"] == 1.0 and table.loc[0, "error"] == ""
 
 
@@ -185,11 +187,11 @@ def _synthetic(study, stage, selected=None):
     u = np.array([p.unit for p in pts])
     table = pd.DataFrame(u, columns=[f"u_{n}" for n in names])
     table["point"] = range(len(pts))
-    for out in OUTPUTS:
+    for out in {**OUTPUTS, **analysis.ANALYSED}:
         table[out] = 0.0
     a, b = u[:, 0], u[:, 1]
     table["deficit_percent"] = 10 * a + 2 * b        # additive: S1 = ST, 25:1 in variance
-    table["att_ecm_1"] = a * b                        # pure interaction between the first two
+    table["wt_stress_kPa"] = a * b                    # pure interaction between the first two
     return table
 
 
@@ -203,7 +205,7 @@ def test_morris_ranks_factors_by_their_effect_and_selects_the_leaders():
     assert d.loc["ecm_stress_at_slmax_kPa", "mu_star"] == pytest.approx(2, rel=1e-9)
     assert d.loc["placement_sd_links", "mu_star"] == 0
     assert d["sigma"].max() == pytest.approx(0, abs=1e-9)  # linear: no spread of the effects
-    inter = res[res["output"] == "att_ecm_1"].set_index("factor")
+    inter = res[res["output"] == "wt_stress_kPa"].set_index("factor")
     assert inter.loc["desmin_modulus_MPa", "sigma"] > 0
     assert analysis.select_factors(study, res) == ["desmin_modulus_MPa", "ecm_stress_at_slmax_kPa"]
 
@@ -242,6 +244,14 @@ def test_violation_is_zero_exactly_inside_every_target_interval():
     # 5 %-points below the 1 % ECM interval: half a unit (violations count in 10 %-points)
     assert float(cal.violation({**inside, "att_ecm_1": 20.0})) == pytest.approx(0.5)
     assert float(cal.violation({**inside, "passive_sl_cv_percent": 3.0})) == pytest.approx(1.0)
+
+
+def test_derived_readings_are_zero_for_the_default_and_grow_outside_their_ranges():
+    from fiber.global_sensitivity import calibration as cal
+
+    assert cal.reading_violation(fiber.Params()) == 0.0
+    # 50 nm of SE extension is a plausible constant (P-2) but not a plausible reading (4-12 nm)
+    assert cal.reading_violation(fiber.Params(se_extension_at_p0_um=0.05)) == pytest.approx(50 / 12 - 1)
 
 
 def test_unit_of_inverts_every_factor_at_the_default_set():

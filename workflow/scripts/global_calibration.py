@@ -37,7 +37,8 @@ for (name, over), r in zip(sets.items(), results):
     logging.info("%s: %s %s", name, r.outputs, r.verdicts)
 write_table(pd.DataFrame(rows), Path(snakemake.output.checked).with_suffix(""))
 summary = calibration.sampled(points)
-out = {"proposal": proposal, "sampled_points": summary["n"], "excluded_points": summary["excluded"],
+out = {"proposal": proposal, "sampled_points": summary["n"], "failed_points": summary["failed"],
+       "plausible_points": summary["n_plausible"],
        "findings": summary["findings"].to_dict(orient="records"),
        "joint": summary["joint"].to_dict(orient="records"),
        "structural": calibration.structural_effects(points).to_dict(orient="records")}

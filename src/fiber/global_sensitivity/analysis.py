@@ -17,6 +17,18 @@ from .evaluate import OUTPUTS, verdict_columns
 from .factors import select
 from .study import GlobalStudy
 
+# An attenuation divides by the deficit, so it blows up where the deficit vanishes (part of the
+# space has none) and its elementary effects then measure that, not desmin. The stress a
+# condition restores, in % of wild type (attenuation x deficit / 100), is well defined
+# everywhere: the analyses use it; the attenuations stay in the tables for the verdicts.
+RESTORED = {f"restored_{a[4:]}": a for a in OUTPUTS if a.startswith("att_")}
+ANALYSED: dict[str, str] = {
+    **{k: v for k, v in OUTPUTS.items() if not k.startswith("att_")},
+    **{r: OUTPUTS[a].replace("attenuation of the deficit by", "stress restored by")
+       .replace("attenuation by", "stress restored by").replace("[%]", "[% of wild type]")
+       for r, a in RESTORED.items()},
+}
+
 
 def collect(study: GlobalStudy, stage: str, paths: Sequence[str | os.PathLike] | None = None) -> pd.DataFrame:
     """One row per point: index, unit values (``u_*``), Params set (``set_*``), outputs, verdicts."""
@@ -30,6 +42,7 @@ def collect(study: GlobalStudy, stage: str, paths: Sequence[str | os.PathLike] |
         row.update({f"u_{n}": u for n, u in zip(m["factors"], m["unit"])})
         row.update({f"set_{k}": v for k, v in m["overrides"].items()})
         row.update(m["outputs"])
+        row.update({r: row[a] * row["deficit_percent"] / 100 for r, a in RESTORED.items()})
         row.update(verdict_columns(m["verdicts"]))
         rows.append(row)
     codes = {r["source_fingerprint"] for r in rows if r["error"] == ""}
@@ -41,7 +54,7 @@ def collect(study: GlobalStudy, stage: str, paths: Sequence[str | os.PathLike] |
 
 def analyze(study: GlobalStudy, stage: str, table: pd.DataFrame, selected: Sequence[str] | None = None,
             outputs: Sequence[str] | None = None) -> pd.DataFrame:
-    """SALib's Morris or Sobol analysis per output; one row per (output, factor).
+    """SALib's Morris or Sobol analysis per output (:data:`ANALYSED`); one row per (output, factor).
 
     Morris: trajectories containing a failed point (NaN output) are left out. Sobol: an
     output with any failed point, or constant over the sample, is not analysed (Saltelli's
@@ -55,7 +68,7 @@ def analyze(study: GlobalStudy, stage: str, table: pd.DataFrame, selected: Seque
     problem = {"num_vars": len(fs), "names": names, "bounds": [[0.0, 1.0]] * len(fs)}
     X = table[[f"u_{n}" for n in names]].to_numpy(float)
     rows = []
-    for out in outputs or list(OUTPUTS):
+    for out in outputs or list(ANALYSED):
         Y = table[out].to_numpy(float)
         if stage == "morris":
             k1 = len(fs) + 1

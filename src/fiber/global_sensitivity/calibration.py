@@ -4,9 +4,9 @@ Three steps, all inside the plausible ranges (every factor's range is plausible 
 construction; ``readings_plausible`` also requires the derived readings of
 ``fiber.validation.CHOICES``, e.g. the ECM modulus at the activation SL):
 
-1. **Sampled**: over every evaluated point with plausible readings (screening and Sobol
-   stage), each finding's pass rate, the best value of its metric reachable alone, and the
-   point that passes the most findings together (:func:`sampled`).
+1. **Sampled**: over every simulated point (screening and Sobol stage), each finding's pass
+   rate (also where the derived readings are plausible), the best value of its metric reachable
+   alone, and the point that passes the most findings together (:func:`sampled`).
 2. **Surrogate**: a smooth radial-basis surrogate (scipy's ``RBFInterpolator``) of every
    continuous metric over the Sobol factors, fitted to all points (the other factors vary in
    the Morris points and act as noise, hence the smoothing); scipy's differential evolution
@@ -59,23 +59,30 @@ def violation(values: pd.DataFrame | dict[str, Any], findings: Sequence[str] = t
 
 
 def sampled(points: pd.DataFrame) -> dict[str, Any]:
-    """Per finding: pass rate, best metric alone, and the point passing the most together."""
-    ok = points[(points["error"] == "") & (points["readings_plausible"] == 1.0)]
+    """Per finding over the simulated points (every constant in range): pass rate, pass rate
+    where the derived readings are plausible too, best metric alone, and the point passing the
+    most findings together."""
+    ok = points[points["error"] == ""]
+    plausible = ok["readings_plausible"] == 1.0
     rows = []
     for fid in FINDINGS:
         v = ok[f"pass_{fid}"].dropna()
+        vp = ok.loc[plausible, f"pass_{fid}"].dropna()
         row = {"finding": fid, "judged": len(v), "passes": int(v.sum()),
-               "rate": float(v.mean()) if len(v) else math.nan}
+               "rate": float(v.mean()) if len(v) else math.nan,
+               "judged_plausible": len(vp), "passes_plausible": int(vp.sum())}
         if fid in TARGETS and len(ok):
             # the point nearest the finding's target intervals, and its metrics
             dist = violation(ok, [fid])
             best = ok.iloc[int(np.nanargmin(dist))]
             row["best_violation"] = float(np.nanmin(dist))
             row["best_point"] = f"{best.get('stage', '')} {best['point']}".strip()
+            row["best_readings_plausible"] = bool(best["readings_plausible"] == 1.0)
             row.update({f"best_{out}": float(best[out]) for out, _, _ in TARGETS[fid]})
         rows.append(row)
     joint = ok.sort_values(["n_pass", "deficit_percent"], ascending=False).head(1)
-    return {"findings": pd.DataFrame(rows), "joint": joint, "n": len(ok), "excluded": len(points) - len(ok)}
+    return {"findings": pd.DataFrame(rows), "joint": joint, "n": len(ok), "failed": len(points) - len(ok),
+            "n_plausible": int(plausible.sum())}
 
 
 def structural_effects(points: pd.DataFrame) -> pd.DataFrame:

@@ -17,7 +17,8 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-from .evaluate import FINDINGS, OUTPUTS
+from .analysis import ANALYSED
+from .evaluate import FINDINGS
 from .factors import FACTORS
 
 FINDING_TEXT = {
@@ -43,7 +44,7 @@ def _short(name: str) -> str:
 
 
 def _title(output: str) -> str:
-    return textwrap.fill(OUTPUTS[output], 42)
+    return textwrap.fill(ANALYSED[output], 42)
 
 
 def morris_figure(morris: pd.DataFrame, outputs: Sequence[str] | None = None, n_labels: int = 3):
@@ -52,7 +53,7 @@ def morris_figure(morris: pd.DataFrame, outputs: Sequence[str] | None = None, n_
 
     # outputs no factor moves (e.g. null staggers when only desmin constants vary) say nothing
     moved = set(morris.loc[morris["mu_star"] > 0, "output"])
-    outputs = [o for o in (outputs or OUTPUTS) if o in moved]
+    outputs = [o for o in (outputs or ANALYSED) if o in moved]
     ncols = 4
     nrows = max(1, math.ceil(len(outputs) / ncols))
     fig, axes = plt.subplots(nrows, ncols, figsize=(13, 3.2 * nrows), squeeze=False)
@@ -90,7 +91,7 @@ def sobol_figure(sobol: pd.DataFrame, outputs: Sequence[str] | None = None):
     """Total-order (bars, 95 % CI) and first-order (dots) Sobol indices per output."""
     import matplotlib.pyplot as plt
 
-    outputs = [o for o in (outputs or OUTPUTS) if o in set(sobol["output"])]
+    outputs = [o for o in (outputs or ANALYSED) if o in set(sobol["output"])]
     ncols = 4
     nrows = max(1, math.ceil(len(outputs) / ncols))
     fig, axes = plt.subplots(nrows, ncols, figsize=(13, (1.2 + 0.25 * sobol['factor'].nunique()) * nrows), squeeze=False)
@@ -163,9 +164,10 @@ def _calibration(cal: dict, checked: pd.DataFrame | None, default_point: dict | 
     sets = checked.set_index("set") if checked is not None else None
     n_seeds = int(sets["seeds"].iloc[0]) if sets is not None else 0
     lines = ["## Joint calibration", "",
-             f"Sampled: {cal['sampled_points']} points with every constant and every derived reading "
-             f"plausible ({cal['excluded_points']} others: a failed run, or a reading of "
-             "`fiber.validation.CHOICES` outside its range). "
+             f"Sampled: {cal['sampled_points']} simulated points, every constant inside its plausible range "
+             f"({cal['failed_points']} more failed); at {cal['plausible_points']} of them every derived "
+             "reading of `fiber.validation.CHOICES` is plausible too (the readings combine constants: "
+             "ranges of single constants do not bound them). "
              f"Surrogate: thin-plate radial basis functions over the Sobol factors "
              f"({', '.join(f'`{f}`' for f in prop['factors'])}), fitted to all {prop['training_points']} "
              "simulated points; differential evolution minimises the summed distance of the target "
@@ -173,7 +175,8 @@ def _calibration(cal: dict, checked: pd.DataFrame | None, default_point: dict | 
              f"outside the readings' ranges (predicted {prop['predicted_violation']:.2f}, readings "
              f"{prop['readings_violation']:.2g}). The proposed set and the default were then simulated with "
              f"{n_seeds} seeds.", "",
-             "| finding | needs | pass rate over the points | best sampled alone (its metrics) | "
+             "| finding | needs | pass rate over the points (with plausible readings) | "
+             "best sampled alone (its metrics) | "
              f"default, screening seeds | default, {n_seeds} seeds | proposed set, {n_seeds} seeds |",
              "|---|---|---|---|---|---|---|"]
 
@@ -183,7 +186,10 @@ def _calibration(cal: dict, checked: pd.DataFrame | None, default_point: dict | 
     for fid in FINDINGS:
         r = by.get(fid, {})
         metrics = ", ".join(f"`{o}` {r.get(f'best_{o}', math.nan):.3g}" for o, _, _ in TARGETS.get(fid, ()))
-        rate = f"{100 * r['rate']:.0f} % ({r['passes']})" if r.get("judged") else "n/a"
+        rate = (f"{100 * r['rate']:.0f} % ({r['passes']}; {r['passes_plausible']} of {r['judged_plausible']})"
+                if r.get("judged") else "n/a")
+        if fid in TARGETS and r.get("judged"):
+            metrics += "" if r.get("best_readings_plausible") else " (readings implausible)"
         d2 = verdict(default_point.get(f"pass_{fid}")) if default_point else "n/a"
         cells = [verdict(sets.loc[k, f"pass_{fid}"]) if sets is not None else "n/a" for k in ("default", "calibrated")]
         lines.append(f"| {fid} | {FINDING_TEXT[fid]} | {rate} | {metrics or '-'} | {d2} | {cells[0]} | {cells[1]} |")
@@ -243,13 +249,13 @@ def to_markdown(morris_points: pd.DataFrame, morris: pd.DataFrame, selected: Seq
         lines.append(f"| {i} | `{name}`{mark} | {r.mean_norm:.2f} | {r.max_norm:.2f} | `{r.most_on}` |")
     lines += ["", "Top three factors per output (mu* +- 95 % CI, sigma, in the output's units):", "",
               "| output | 1st | 2nd | 3rd |", "|---|---|---|---|"]
-    for out in OUTPUTS:
+    for out in ANALYSED:
         g = morris[morris["output"] == out].nlargest(3, "mu_star")
         if g.empty:
             continue
         cells = [f"`{r.factor}` {_fmt(r.mu_star)} +- {_fmt(r.mu_star_conf, 2)} (sigma {_fmt(r.sigma)})"
                  for r in g.itertuples()]
-        lines.append(f"| {OUTPUTS[out]} | " + " | ".join(cells) + " |")
+        lines.append(f"| {ANALYSED[out]} | " + " | ".join(cells) + " |")
     lines += ["", "![Morris screening](figures/global_morris.png)", ""]
 
     if sobol is not None and sobol_points is not None and len(sobol):
@@ -258,13 +264,13 @@ def to_markdown(morris_points: pd.DataFrame, morris: pd.DataFrame, selected: Seq
                   "their default values.", "",
                   "| output | " + " | ".join(f"`{f}` S1 / ST" for f in selected) + " |",
                   "|---|" + "---|" * len(selected)]
-        for out in OUTPUTS:
+        for out in ANALYSED:
             g = sobol[sobol["output"] == out].set_index("factor")
             if g.empty:
                 continue
             cells = [f"{_fmt(g.loc[f, 'S1'], 2)} / {_fmt(g.loc[f, 'ST'], 2)} +- {_fmt(g.loc[f, 'ST_conf'], 2)}"
                      if f in g.index else "n/a" for f in selected]
-            lines.append(f"| {OUTPUTS[out]} | " + " | ".join(cells) + " |")
+            lines.append(f"| {ANALYSED[out]} | " + " | ".join(cells) + " |")
         lines += ["", "![Sobol indices](figures/global_sobol.png)", ""]
 
     allpts = pd.concat([morris_points] + ([sobol_points] if sobol_points is not None else []), ignore_index=True)
