@@ -28,9 +28,11 @@ global_sensitivity:
     factors: auto
     n_factors: 6
     seed: 1
-  # joint calibration: a set proposed by a surrogate fitted to all points, then simulated with
-  # this many seeds beside the default set (fiber.global_sensitivity.calibration)
+  # joint calibration: a set proposed by a surrogate fitted to all points and the `candidates`
+  # sampled sets with plausible readings that pass the most findings, each simulated with this
+  # many seeds beside the default set (fiber.global_sensitivity.calibration)
   calibration:
     enabled: true
     seeds: 10
     seed: 1
+    candidates: 3

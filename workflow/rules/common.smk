@@ -11,6 +11,7 @@ from snakemake.exceptions import WorkflowError
 
 import fiber
 from fiber.design import Design, DesignError
+import fiber.global_sensitivity.calibration
 from fiber.global_sensitivity import GlobalStudy
 from fiber.figures import FIG2_FIELDS
 

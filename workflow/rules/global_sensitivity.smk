@@ -170,7 +170,10 @@ rule global_calibration:
     params:
         code=fiber.provenance.source_fingerprint("global_calibration"),
         out_dir=GLOBAL_DIR,
-        calibration=GLOBAL.calibration,
+        calibration={
+            **GLOBAL.calibration,
+            "candidates": fiber.global_sensitivity.calibration.n_candidates(GLOBAL),
+        },
         seeds=GLOBAL.seeds,
     script:
         "../scripts/global_calibration.py"

@@ -85,6 +85,7 @@ properties:
           enabled: {type: boolean}
           seeds: {$ref: "#/definitions/seeds"}
           seed: {type: integer, minimum: 0, description: seed of the optimiser}
+          candidates: {type: integer, minimum: 0, maximum: 20, description: sampled sets checked beside the proposal}
   integrator:
     type: string
     description: integrator name passed to fiber.simulate (checked against fiber.solvers.INTEGRATORS in workflow/rules/common.smk)

@@ -27,6 +27,7 @@ proposal = calibration.propose(study, points, factors, seed=study.calibration["s
 logging.info("proposal %s", proposal)
 seeds = list(range(1, study.calibration["seeds"] + 1))
 sets = {"default": study.points("default")[0].overrides, "calibrated": proposal["overrides"]}
+sets.update({c["name"]: c["overrides"] for c in calibration.candidates(points, calibration.n_candidates(study))})
 results = Parallel(n_jobs=snakemake.threads)(
     delayed(evaluate_point)(over, seeds, study.fixed_end, study.passive, study.integrator)
     for over in sets.values())

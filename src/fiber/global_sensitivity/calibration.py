@@ -13,8 +13,9 @@ construction; ``readings_plausible`` also requires the derived readings of
    then minimises the summed violation of the findings' target intervals over those factors,
    the others at their defaults, with a steep penalty on derived readings outside their
    ranges (:func:`propose`).
-3. **Check**: the proposed set is simulated like any point, with more seeds, and compared with
-   the default set at the same seeds (the workflow's ``global_calibration`` rule).
+3. **Check**: the proposed set and the sampled points with plausible readings that pass the most
+   findings (:func:`candidates`) are simulated like any point, with more seeds, and compared
+   with the default set at the same seeds (the workflow's ``global_calibration`` rule).
 
 Findings judged only by a significance test or a shape (4, 5a, 5b, 6a, 6b, 7a, 7b, 8) enter
 through their verdicts; the others through the metrics of :data:`TARGETS`.
@@ -83,6 +84,30 @@ def sampled(points: pd.DataFrame) -> dict[str, Any]:
     joint = ok.sort_values(["n_pass", "deficit_percent"], ascending=False).head(1)
     return {"findings": pd.DataFrame(rows), "joint": joint, "n": len(ok), "failed": len(points) - len(ok),
             "n_plausible": int(plausible.sum())}
+
+
+def candidates(points: pd.DataFrame, n: int = 3) -> list[dict[str, Any]]:
+    """The sampled points with plausible readings that pass the most findings (ties: the
+    smaller violation of the target intervals), as Params overrides to check with more seeds."""
+    ok = points[(points["error"] == "") & (points["readings_plausible"] == 1.0)].copy()
+    ok["violation"] = violation(ok)
+    top = ok.sort_values(["n_pass", "violation"], ascending=[False, True]).head(n)
+    out = []
+    for _, r in top.iterrows():
+        over = {k[4:]: _plain(v) for k, v in r.items() if k.startswith("set_") and pd.notna(v)}
+        out.append({"name": f"{r.get('stage', 'point')} {int(r['point'])}", "overrides": over,
+                    "n_pass": float(r["n_pass"])})
+    return out
+
+
+def n_candidates(study: GlobalStudy) -> int:
+    """``global_sensitivity.calibration.candidates`` (default 3): sampled sets checked beside the proposal."""
+    block = (study.config.get("global_sensitivity") or {}).get("calibration") or {}
+    return int(block.get("candidates", 3))
+
+
+def _plain(v: Any) -> Any:
+    return v.item() if hasattr(v, "item") else v
 
 
 def structural_effects(points: pd.DataFrame) -> pd.DataFrame:

@@ -156,6 +156,10 @@ def best_points(points: pd.DataFrame, n: int = 5) -> pd.DataFrame:
     return ok.sort_values(["n_pass", "deficit_percent"], ascending=False).head(n)
 
 
+def _set_label(name: str) -> str:
+    return {"default": "default", "calibrated": "surrogate's set"}.get(name, f"sampled {name}")
+
+
 def _calibration(cal: dict, checked: pd.DataFrame | None, default_point: dict | None) -> list[str]:
     from .calibration import TARGETS
 
@@ -163,6 +167,7 @@ def _calibration(cal: dict, checked: pd.DataFrame | None, default_point: dict | 
     by = {r["finding"]: r for r in cal["findings"]}
     sets = checked.set_index("set") if checked is not None else None
     n_seeds = int(sets["seeds"].iloc[0]) if sets is not None else 0
+    names = list(sets.index) if sets is not None else []
     lines = ["## Joint calibration", "",
              f"Sampled: {cal['sampled_points']} simulated points, every constant inside its plausible range "
              f"({cal['failed_points']} more failed); at {cal['plausible_points']} of them every derived "
@@ -176,9 +181,9 @@ def _calibration(cal: dict, checked: pd.DataFrame | None, default_point: dict | 
              f"{prop['readings_violation']:.2g}). The proposed set and the default were then simulated with "
              f"{n_seeds} seeds.", "",
              "| finding | needs | pass rate over the points (with plausible readings) | "
-             "best sampled alone (its metrics) | "
-             f"default, screening seeds | default, {n_seeds} seeds | proposed set, {n_seeds} seeds |",
-             "|---|---|---|---|---|---|---|"]
+             "best sampled alone (its metrics) | default, screening seeds | "
+             + " | ".join(f"{_set_label(k)}, {n_seeds} seeds" for k in names) + " |",
+             "|---|---|---|---|---|" + "---|" * len(names)]
 
     def verdict(v: float) -> str:
         return "n/a" if v is None or not math.isfinite(v) else ("pass" if v == 1.0 else "fail")
@@ -191,20 +196,21 @@ def _calibration(cal: dict, checked: pd.DataFrame | None, default_point: dict | 
         if fid in TARGETS and r.get("judged"):
             metrics += "" if r.get("best_readings_plausible") else " (readings implausible)"
         d2 = verdict(default_point.get(f"pass_{fid}")) if default_point else "n/a"
-        cells = [verdict(sets.loc[k, f"pass_{fid}"]) if sets is not None else "n/a" for k in ("default", "calibrated")]
-        lines.append(f"| {fid} | {FINDING_TEXT[fid]} | {rate} | {metrics or '-'} | {d2} | {cells[0]} | {cells[1]} |")
+        cells = [verdict(sets.loc[k, f"pass_{fid}"]) for k in names]
+        lines.append(f"| {fid} | {FINDING_TEXT[fid]} | {rate} | {metrics or '-'} | {d2} | " + " | ".join(cells) + " |")
     if sets is not None:
-        n_d, n_c = int(sets.loc["default", "n_pass"]), int(sets.loc["calibrated", "n_pass"])
-        lines += ["", f"Findings passed with {n_seeds} seeds: default {n_d}, proposed set {n_c}.", "",
-                  "| metric | default | proposed: surrogate | proposed: simulated | surrogate LOO error |",
+        lines += ["", f"Findings passed with {n_seeds} seeds: "
+                  + ", ".join(f"{_set_label(k)} {int(sets.loc[k, 'n_pass'])}" for k in names) + ".", "",
+                  "| metric | default | surrogate's set: predicted | surrogate's set: simulated | surrogate LOO error |",
                   "|---|---|---|---|---|"]
         for out, pred in prop["predicted"].items():
             lines.append(f"| `{out}` | {_fmt(sets.loc['default', out])} | {_fmt(pred)} | "
                          f"{_fmt(sets.loc['calibrated', out])} | {_fmt(prop['loo_rmse'].get(out, math.nan), 2)} |")
-        changed = {k: v for k, v in json.loads(sets.loc["calibrated", "overrides"]).items()}
-        lines += ["", "Proposed set (fields that differ from the default): "
-                  + ", ".join(f"`{k}` = {v:.4g}" if isinstance(v, float) else f"`{k}` = {v}"
-                              for k, v in sorted(changed.items())) + "."]
+        lines += ["", "The sets (fields that differ from the default parameter set):", ""]
+        for k in names[1:]:
+            changed = json.loads(sets.loc[k, "overrides"])
+            lines.append(f"- {_set_label(k)}: " + ", ".join(
+                f"`{f}` = {v:.4g}" if isinstance(v, float) else f"`{f}` = {v}" for f, v in sorted(changed.items())))
     struct = pd.DataFrame(cal["structural"])
     if len(struct):
         lines += ["", "Pass rate of each finding at each level of the structural factors (all points):", "",

@@ -94,13 +94,18 @@ set-resources:
   aggregate_mesh:
     mem_mb: 1000
     runtime: 5
-  # global study (config/global.yaml): one point is 28 runs of 10 x 200, 8-70 s here
+  # global study (config/global.yaml): one point is 28 runs; on the 5 x 100 screening mesh
+  # 2-140 s here, at 10 x 200 7-105 s for most points but ~30 min where sarcomeres pop
+  # through the whole activation (docs/pipeline.md): the runtime covers that tail
   global_point:
     mem_mb: 1000
-    runtime: 15
+    runtime: 60
   global_point_sobol:
     mem_mb: 1000
-    runtime: 15
+    runtime: 60
+  global_calibration:
+    mem_mb: 2000
+    runtime: 30
   global_screening:
     mem_mb: 1000
     runtime: 5
@@ -154,6 +159,7 @@ groups:
   - fig_length_tension=post
   - global_default=post
   - global_sobol=post
+  - global_calibration=post
   - global_report=post
 group-components:
   - sim=3
