@@ -254,6 +254,24 @@ def test_derived_readings_are_zero_for_the_default_and_grow_outside_their_ranges
     assert cal.reading_violation(fiber.Params(se_extension_at_p0_um=0.05)) == pytest.approx(50 / 12 - 1)
 
 
+def test_candidates_are_the_plausible_points_passing_the_most():
+    from fiber.global_sensitivity import calibration as cal
+
+    inside = {"deficit_percent": 20.0, "att_ecm_1": 40.0, "att_random_1": 10.0, "att_central_1": 0.0,
+              "att_ecm_50": 97.0, "att_random_50": 88.0, "att_central_90": 90.0, "att_interfaces": 95.0,
+              "passive_sl_cv_percent": 1.0}
+    rows = [dict(inside, point=0, stage="morris", error="", readings_plausible=0.0, n_pass=9.0, set_desmin_modulus_MPa=20.0),
+            dict(inside, point=1, stage="morris", error="", readings_plausible=1.0, n_pass=7.0, set_desmin_modulus_MPa=5.0),
+            dict(inside, point=2, stage="sobol", error="", readings_plausible=1.0, n_pass=7.0, set_desmin_modulus_MPa=6.0,
+                 deficit_percent=5.0),
+            dict(inside, point=3, stage="sobol", error="boom", readings_plausible=1.0, n_pass=math.nan)]
+    got = cal.candidates(pd.DataFrame(rows), n=2)
+    # point 0 passes more but its readings are implausible; of the two 7s the nearer to target first
+    assert [c["name"] for c in got] == ["morris 1", "sobol 2"]
+    assert got[0]["overrides"] == {"desmin_modulus_MPa": 5.0}
+    assert cal.n_candidates(GlobalStudy(_config())) == 3
+
+
 def test_unit_of_inverts_every_factor_at_the_default_set():
     base = fiber.Params()
     for f in FACTORS:
