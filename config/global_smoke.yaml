@@ -1,5 +1,5 @@
 # Smoke test of the global sensitivity study: the same DAG on a 4 x 20 mesh, 4 factors.
-#   snakemake -j2 --configfile config/global_smoke.yaml      (~1 min)
+#   snakemake -j2 --configfile config/global_smoke.yaml      (~2 min)
 targets: [global_sensitivity]
 model:
   n_myofibrils: 4

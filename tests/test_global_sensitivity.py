@@ -333,7 +333,9 @@ def test_global_smoke_workflow_and_its_reruns(tmp_path):
     page = (repo / "results/global_sensitivity.md").read_text()
     assert "## Screening (Morris)" in page and "## Sobol indices" in page and "## Joint calibration" in page
     checked = pd.read_parquet(repo / "results/global/calibration_points.parquet").set_index("set")
-    assert set(checked.index) == {"default", "calibrated"} and (checked["seeds"] == 2).all()
+    # the default, the surrogate's set and up to 3 sampled candidates
+    assert {"default", "calibrated"} <= set(checked.index) and len(checked) <= 5
+    assert (checked["seeds"] == 2).all()
     assert (checked["error"] == "").all()
     for f in cfg["factors"]:
         assert f"`{f}`" in page
@@ -342,12 +344,13 @@ def test_global_smoke_workflow_and_its_reruns(tmp_path):
     # the reproduction's outputs are not built by this config
     assert not (repo / "results/validation.md").exists()
 
-    # editing the analysis reruns the analyses and the page, no point
+    # editing the analysis reruns the analyses and the page, and the Sobol points, whose rows
+    # follow the screening's (regenerated) selection, but no Morris or default point
     path = repo / "src/fiber/global_sensitivity/analysis.py"
     path.write_text(path.read_text() + "\n# edited\n")
     rules = {r for r, _ in _dry_jobs(repo, "config/global_smoke.yaml")}
-    assert rules == {"global_default", "global_screening", "global_sobol", "global_calibration",
-                     "global_report", "all"}
+    assert rules == {"global_default", "global_screening", "global_point_sobol", "global_sobol",
+                     "global_calibration", "global_report", "all"}
     path = repo / "src/fiber/global_sensitivity/report.py"
     path.write_text(path.read_text() + "\n# edited\n")
     (repo / "src/fiber/global_sensitivity/analysis.py").write_text(

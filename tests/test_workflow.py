@@ -109,7 +109,9 @@ def test_every_expected_output_exists_and_is_sane(smoke):
               for k in ("passive", "fixed-end", "desmin", "sensitivity", "length-tension", "mesh")}
     assert counts["passive"] == 2 * n_pa
     assert counts["fixed-end"] == 2 * n_fe
-    assert counts["desmin"] == len(fr) * len(pl) * n_de
+    # the drawn conditions, and exactly the ECM-interface links (finding 12)
+    n_cond = len(fr) * len(pl) + 1
+    assert counts["desmin"] == n_cond * n_de
     assert counts["sensitivity"] == len(params) * 2 * n_se
     # the 3.0 um point of the length-tension sweep reuses the fixed-end runs
     n_lt = sum(1 for x in SMOKE["length_tension"]["sl_activation_um"] if x != 3.0)
@@ -126,11 +128,11 @@ def test_every_expected_output_exists_and_is_sane(smoke):
         assert (res / "benchmarks" / rule / batch).with_suffix(".tsv").exists()
 
     stress = pd.read_parquet(res / "tables" / "fixed_end_stress.parquet")
-    assert len(stress) == 2 * n_fe + len(fr) * len(pl) * n_de
+    assert len(stress) == 2 * n_fe + n_cond * n_de
     assert pd.read_csv(res / "tables" / "fixed_end_stress.csv").shape == stress.shape
 
     summary = pd.read_parquet(res / "tables" / "desmin_summary.parquet")
-    assert len(summary) == len(pl) * (len(fr) + 2)
+    assert len(summary) == len(pl) * (len(fr) + 2) + 3  # nearest_ecm: null, its fraction, wild type
     ends = summary[summary["desmin_fraction"].isin([0.0, 1.0])]
     assert ends["attenuation"].round(12).isin([0.0, 1.0]).all()
 
@@ -155,7 +157,7 @@ def test_every_expected_output_exists_and_is_sane(smoke):
     assert "Number of myofibrils in parallel" in md and md.count("\n|") >= 1 + len(params)
 
     report = pd.read_csv(res / "tables" / "validation.csv")
-    assert {"1 [myofibril force]", "5a", "8", "9a", "10", "11"} <= set(report["id"])
+    assert {"1 [myofibril force]", "12 [myofibril force]", "5a", "8", "9a", "10", "11"} <= set(report["id"])
     assert set(report["verdict"]) <= {"pass", "fail", "not run"}
     assert "| id | finding |" in (res / "validation.md").read_text()
 
