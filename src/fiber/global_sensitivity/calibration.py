@@ -116,7 +116,7 @@ def structural_effects(points: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for name in STRUCTURAL:
         col = f"set_{name}"
-        default = getattr(__import__("fiber").Params(), name)
+        default = getattr(Params(), name)
         levels = ok[col].fillna(default) if col in ok else pd.Series(default, index=ok.index)
         for level, g in ok.groupby(levels):
             row = {"factor": name, "level": level, "points": len(g)}
