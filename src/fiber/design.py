@@ -52,6 +52,24 @@ def number(x: Any) -> str:
     return f"{float(x):g}"
 
 
+def ecm_interface_fraction(n_myofibrils: int) -> str:
+    """The fraction of links at the two ECM interfaces, 2 of the R + 1 (``nearest_ecm``), as the
+    canonical number text of a path; it still gives exactly their 2 (N - 1) links."""
+    return number(2.0 / (n_myofibrils + 1))
+
+
+def settings(c: Mapping[str, Any]) -> tuple[Params, PassiveStretch, FixedEnd, str]:
+    """A config's parameter set, protocols and integrator, validated (errors name the key)."""
+    base = _create(Params, c.get("model") or {}, "model")
+    protocols = c["protocols"]
+    passive = _create(PassiveStretch, protocols["passive"] or {}, "protocols.passive")
+    fixed_end = _create(FixedEnd, protocols["fixed_end"] or {}, "protocols.fixed_end")
+    integrator = c.get("integrator", "default")
+    if integrator not in INTEGRATORS:
+        raise DesignError("integrator", f"unknown integrator {integrator!r}; allowed: {', '.join(INTEGRATORS)}")
+    return base, passive, fixed_end, integrator
+
+
 @dataclass(frozen=True)
 class Run:
     """One result file the design writes, and what makes it."""
@@ -80,14 +98,7 @@ class Design:
 
     # ------------------------------------------------------------ checks
     def _validate(self, c: Mapping[str, Any]) -> None:
-        self.base = _create(Params, c.get("model") or {}, "model")
-        protocols = c["protocols"]
-        self.passive = _create(PassiveStretch, protocols["passive"] or {}, "protocols.passive")
-        self.fixed_end = _create(FixedEnd, protocols["fixed_end"] or {}, "protocols.fixed_end")
-        self.integrator = c["integrator"]
-        if self.integrator not in INTEGRATORS:
-            raise DesignError("integrator", f"unknown integrator {self.integrator!r}; "
-                                            f"allowed: {', '.join(INTEGRATORS)}")
+        self.base, self.passive, self.fixed_end, self.integrator = settings(c)
         n_fixed = c["fixed_end"]["seeds"]
         self.seeds = {"passive": list(range(1, c["passive"]["seeds"] + 1)),
                       "fixed-end": list(range(1, n_fixed + 1))}
@@ -114,7 +125,7 @@ class Design:
         self.placements = list(desmin["placements"]) if desmin["enabled"] else []
         # the Discussion's "until all [ECM links] are present (~20 % desmin)": exactly the links
         # of the two ECM interfaces, 2 of the R + 1 interfaces (fiber.desmin, nearest_ecm)
-        self.interface_fraction = (number(2.0 / (self.base.n_myofibrils + 1))
+        self.interface_fraction = (ecm_interface_fraction(self.base.n_myofibrils)
                                    if desmin["enabled"] and desmin.get("ecm_interfaces", True) else None)
 
         sens = c["sensitivity"]

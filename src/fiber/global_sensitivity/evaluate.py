@@ -19,7 +19,7 @@ from typing import Any
 import pandas as pd
 
 from .. import aggregate, validation
-from ..design import number
+from ..design import ecm_interface_fraction
 from ..errors import ParameterError, SimulationError
 from ..params import Params
 from ..protocols import FixedEnd, PassiveStretch
@@ -78,7 +78,7 @@ def point_specs(overrides: dict[str, Any], seeds: Sequence[int], fixed_end: Fixe
                 passive: PassiveStretch, integrator: str = "default") -> list[RunSpec]:
     """The runs of one point, labelled for :func:`fiber.aggregate.reduce_run`."""
     params = Params.create(**overrides)
-    interfaces = float(number(2.0 / (params.n_myofibrils + 1)))
+    interfaces = float(ecm_interface_fraction(params.n_myofibrils))
     conditions = [(passive, 1.0, "random", "passive"), (passive, 0.0, "random", "passive"),
                   (fixed_end, 1.0, "random", "fixed-end"), (fixed_end, 0.0, "random", "fixed-end")]
     conditions += [(fixed_end, f, pl, "desmin") for f, pl in PARTIAL]

@@ -31,11 +31,9 @@ from typing import Any
 
 import numpy as np
 
-from ..design import DesignError, _create
+from ..design import DesignError, settings
 from ..errors import ParameterError
 from ..params import Params
-from ..protocols import FixedEnd, PassiveStretch
-from ..solvers import INTEGRATORS
 from . import factors as ff
 from .evaluate import FINDINGS, OUTPUTS, PointResult, evaluate_point
 
@@ -59,14 +57,7 @@ class GlobalStudy:
         self.out_dir = out_dir
         c = config.get(KEY) or {}
         self.enabled = bool(c.get("enabled", False))
-        self.base = _create(Params, config.get("model") or {}, "model")
-        protocols = config["protocols"]
-        self.passive = _create(PassiveStretch, protocols["passive"] or {}, "protocols.passive")
-        self.fixed_end = _create(FixedEnd, protocols["fixed_end"] or {}, "protocols.fixed_end")
-        self.integrator = config.get("integrator", "default")
-        if self.integrator not in INTEGRATORS:
-            raise DesignError("integrator", f"unknown integrator {self.integrator!r}; "
-                                            f"allowed: {', '.join(INTEGRATORS)}")
+        self.base, self.passive, self.fixed_end, self.integrator = settings(config)
         if not self.enabled:
             return
         try:
