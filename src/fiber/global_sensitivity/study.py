@@ -55,6 +55,7 @@ class GlobalStudy:
     def __init__(self, config: Mapping[str, Any], out_dir: str = "results/global"):
         self.config = config
         self.out_dir = out_dir
+        self._points: dict[tuple, list[Point]] = {}
         c = config.get(KEY) or {}
         self.enabled = bool(c.get("enabled", False))
         self.base, self.passive, self.fixed_end, self.integrator = settings(config)
@@ -137,7 +138,15 @@ class GlobalStudy:
         return np.asarray(sp.samples, float)
 
     def points(self, stage: str, selected: Sequence[str] | None = None) -> list[Point]:
-        """The sample points of a stage; ``"default"`` is the one point of the base parameter set."""
+        """The sample points of a stage; ``"default"`` is the one point of the base parameter set.
+
+        Computed once per stage and selection: the workflow asks for one point per job."""
+        key = (stage, None if selected is None else tuple(selected))
+        if key not in self._points:
+            self._points[key] = self._make_points(stage, selected)
+        return list(self._points[key])
+
+    def _make_points(self, stage: str, selected: Sequence[str] | None) -> list[Point]:
         fs = self.stage_factors(stage, selected)
         base, default = self.base.model_dump(), Params().model_dump()
         rows = np.zeros((1, 0)) if stage == "default" else self.sample(stage, selected)
