@@ -25,9 +25,9 @@ from scipy.integrate import solve_ivp
 
 import fiber
 from fiber import observables as obs
-from fiber.banded import cholesky, solve
 from fiber.kernels import activation, damping_matrix, elastic_forces, grip_terms
-from fiber.mesh import build
+from fiber.linalg.banded import cholesky, solve
+from fiber.mesh import build, lattice_of
 from fiber.protocols import phases
 
 
@@ -38,8 +38,9 @@ class PeerModel:
         fiber_rng, desmin_rng = (np.random.default_rng(s)
                                  for s in np.random.SeedSequence(seed).spawn(2))
         R, N = params.n_myofibrils, params.n_sarcomeres
-        mask = desmin.mask(R, N, params.placement_sd_links, desmin_rng)
-        self.mesh, self.init = build(params, mask, protocol.sl_start_um, fiber_rng)
+        self.lattice = lattice_of(params)
+        mask = desmin.mask_for(self.lattice.pair_distance, N, params.placement_sd_links, desmin_rng)
+        self.mesh, self.init = build(params, mask, protocol.sl_start_um, fiber_rng, self.lattice)
         self.plan = phases(protocol, N, float(self.init.sl.mean()))
         self.area = R * params.derived().area_myofibril_um2
         m = self.mesh
@@ -158,5 +159,5 @@ def simulate_peer(protocol, params: fiber.Params | None = None, desmin: fiber.De
         grips = model.grips(t)
     return dict(method=method, wall_s=time.perf_counter() - wall0,
                 fixed_end_stress_kPa=max(stress) if stress else float("nan"),
-                final_mean_stagger_um=float(obs.stagger_per_zdisk(x, m).mean()),
+                final_mean_stagger_um=float(obs.stagger_per_zdisk(x, m, model.lattice.neighbours).mean()),
                 n_rhs=int(n_rhs), n_jacobians=int(n_jac), n_lu=int(n_lu))

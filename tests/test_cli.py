@@ -34,6 +34,10 @@ def test_cli_run_and_summary(tmp_path, capsys):
     (["--placement", "edges", "--desmin", "0.5"], "placement"),
     (["--myofibrils", "1"], "n_myofibrils"),
     (["--integrator", "rk4"], "integrator"),
+    (["--geometry", "cube"], "geometry"),
+    (["--linear-solver", "lu"], "linear_solver"),
+    (["--integrator", "paper", "--linear-solver", "pcg"], "--linear-solver"),
+    (["--myofibrils", "100000", "--sarcomeres", "100000"], "GiB"),  # beyond this machine's memory
 ])
 def test_cli_rejects_bad_input_before_work(tmp_path, capsys, args, needle):
     out = tmp_path / "x.parquet"

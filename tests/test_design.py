@@ -74,7 +74,7 @@ def test_a_notebook_reproduces_a_pipeline_run(design, tmp_path):
     (lambda c: c["model"].update(n_myofibrils=1), "model"),
     (lambda c: c["protocols"]["passive"].update(sl_end_um=2.0), "protocols.passive"),
     (lambda c: c["length_tension"].update(sl_activation_um=[1.5]), "length_tension.sl_activation_um[0]"),
-    (lambda c: c["mesh_check"].update(scales=[0.5, 60]), "mesh_check.scales[1]"),  # 240 myofibrils
+    (lambda c: c["mesh_check"].update(scales=[0.5, 1e5]), "mesh_check.scales[1]"),  # beyond memory
 ])
 def test_bad_config_names_its_key(edit, key):
     cfg = yaml.safe_load((REPO / "config" / "smoke.yaml").read_text())

@@ -72,21 +72,26 @@ def _tiny_state(params=TINY, mean_sl_um=2.6):
     return mesh, init.x.T.ravel().copy(), np.tile(init.sl, params.n_myofibrils), init.grips
 
 
-def _newton_once(mesh, x, x_hist, grips, lce_hist, lce, p_act_nN):
+def _newton_once(mesh, x, x_hist, grips, lce_hist, lce, p_act_nN, solver="banded"):
     from fiber.solvers.implicit import _newton
     n = x.size
+    if solver == "pcg":
+        lin = (np.zeros((n, 2)), np.zeros(mesh.links.a.size), np.zeros((6, n)), True, 1e-10, 500)
+    else:
+        lin = (np.zeros((n, mesh.nrow + 1)), np.zeros(0), np.zeros((0, 0)), False, 0.0, 0)
     return _newton(x, x_hist, grips, grips, lce_hist, lce, 1e-3, p_act_nN, mesh, np.zeros(n),
-                   np.zeros((n, mesh.nrow + 1)), 1e-8, 12)
+                   lin, 1e-8, 12, np.zeros(4, np.int64))
 
 
-def test_newton_does_not_count_a_nan_update_as_converged():
+@pytest.mark.parametrize("solver", ["banded", "pcg"])
+def test_newton_does_not_count_a_nan_update_as_converged(solver):
     """One NaN in the history: the residual is NaN while A/h + K stays SPD. The solve spreads
     the NaN to every update and max(0, NaN) = 0 would pass the convergence test."""
     from fiber.solvers.implicit import BAD_FORCE
     mesh, x, lce, grips = _tiny_state()
     x_hist = x.copy()
     x_hist[5 * mesh.nrow + 2] = np.nan  # row 2, column 5
-    it, node, status = _newton_once(mesh, x, x_hist, grips, lce.copy(), lce, 50.0)
+    it, node, status = _newton_once(mesh, x, x_hist, grips, lce.copy(), lce, 50.0, solver)
     assert it < 0 and status == BAD_FORCE
     assert node % mesh.nrow == 2 and node // mesh.nrow in (4, 5, 6)
 

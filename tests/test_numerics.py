@@ -7,7 +7,6 @@ import pytest
 from scipy.linalg import cholesky_banded, solveh_banded
 
 import fiber
-from fiber.banded import add_spring, cholesky, solve
 from fiber.constitutive import (
     desmin_extension,
     force_velocity,
@@ -16,6 +15,7 @@ from fiber.constitutive import (
     solve_contractile,
 )
 from fiber.kernels import assemble_implicit, elastic_forces
+from fiber.linalg.banded import add_spring, cholesky, solve
 from fiber.mesh import build
 
 # --- banded Cholesky (storage ab[i, d] = M[i + d, i], the transpose of LAPACK's lower form) ---
@@ -182,7 +182,8 @@ def _assemble(mesh, x, x_hist, grips, grips_hist, lce_hist, h, p_act):
     n = x.size
     res, ab = np.zeros(n), np.zeros((n, mesh.nrow + 1))
     lce = lce_hist.copy()
-    assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab)
+    assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab,
+                      np.zeros(0), False)
     return res, ab, lce
 
 

@@ -35,7 +35,7 @@ def _assignments(pairs: list[str], what: str) -> dict[str, str]:
 
 
 # Options that are shorthands for a parameter: giving both with different values is an error.
-SHORTHANDS = {"myofibrils": "n_myofibrils", "sarcomeres": "n_sarcomeres"}
+SHORTHANDS = {"myofibrils": "n_myofibrils", "sarcomeres": "n_sarcomeres", "geometry": "geometry"}
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -49,14 +49,17 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--out", required=True, help="result file (.parquet)")
     run.add_argument("--myofibrils", type=int, help="myofibrils in parallel (default 10)")
     run.add_argument("--sarcomeres", type=int, help="sarcomeres in series (default 200)")
+    run.add_argument("--geometry", help="planar (the paper's sheet, default) | hexagonal (3D bundle)")
     run.add_argument("--desmin", default="wt", help="wt | null | fraction of links in [0, 1]")
-    run.add_argument("--placement", default="random", help="random | ecm | central")
+    run.add_argument("--placement", default="random", help="random | ecm | central | nearest_ecm")
     run.add_argument("--seed", type=int, default=0)
     run.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                      help="override a model parameter (see `fiber params`); repeatable")
     run.add_argument("--protocol-param", action="append", default=[], metavar="NAME=VALUE",
                      help="override a protocol field, e.g. sl_activation_um=2.6; repeatable")
     run.add_argument("--integrator", default="default", help="default | paper")
+    run.add_argument("--linear-solver", help="default integrator's linear solve: auto (by size, "
+                     "default) | banded | pcg")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     summ = sub.add_parser("summary", help="print a result's summary as one JSON object")
@@ -82,6 +85,12 @@ def _run(args) -> int:
     desmin = Desmin.parse(args.desmin, args.placement)
     if not args.out.endswith(".parquet"):
         raise ParameterError(f"--out: expected a .parquet path (got {args.out!r})")
+    options = {}
+    if args.linear_solver is not None:
+        if args.integrator != "default":
+            raise ParameterError(f"--linear-solver: only the default integrator has one "
+                                 f"(got --integrator {args.integrator})")
+        options["linear_solver"] = args.linear_solver
     progress = not args.no_progress and sys.stderr.isatty()
     early = parameter_warnings(params)
     for message in early:  # before the work, so a long run can be stopped
@@ -89,7 +98,7 @@ def _run(args) -> int:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PlausibilityWarning)  # printed below, one line each
         result = simulate(protocol, params, desmin, seed=args.seed, integrator=args.integrator,
-                          progress=progress)
+                          progress=progress, **options)
     for message in result.summary["warnings"][len(early):]:  # the result's own findings
         print(f"fiber: warning: {message}", file=sys.stderr)
     result.to_parquet(args.out)

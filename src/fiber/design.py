@@ -24,6 +24,7 @@ from typing import Any
 from . import sensitivity as fsens
 from .desmin import Desmin
 from .errors import ParameterError
+from .memory import check_fits
 from .params import Params
 from .protocols import FixedEnd, PassiveStretch
 from .solvers import INTEGRATORS
@@ -157,7 +158,7 @@ class Design:
                             if mesh["enabled"] else [])
         for i, s in enumerate(mesh["scales"] if mesh["enabled"] else []):
             try:
-                self.mesh_params(number(s))
+                check_fits(self.mesh_params(number(s)), self.integrator)
             except ParameterError as exc:
                 raise DesignError(f"mesh_check.scales[{i}]", str(exc)) from None
 

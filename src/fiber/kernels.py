@@ -11,8 +11,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .banded import add_spring
 from .constitutive import desmin_extension, passive_tension, solve_contractile
+from .linalg.banded import add_spring
+from .linalg.sparse import add_link, add_longitudinal
 
 _JIT = dict(cache=True, nogil=True)
 
@@ -26,12 +27,14 @@ def activation(t_active_s, p0, tau):
 
 
 @njit(**_JIT)
-def assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab):
+def assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab, lk,
+                      sparse):
     """Residual and tangent of one implicit step ``A (x - x_hist)/h = F(x)``.
 
-    ``res`` receives the net force on every node, ``ab`` the banded SPD matrix
-    ``A/h + K`` (K the consistent stiffness with each CE condensed out), and ``lce`` the CE
-    lengths solved for the sarcomere lengths of ``x`` (``lce`` on entry is the guess).
+    ``res`` receives the net force on every node, ``ab`` (and ``lk``) the SPD matrix
+    ``A/h + K`` (K the consistent stiffness with each CE condensed out) in band storage, or
+    with ``sparse`` in the storage of :mod:`fiber.linalg.sparse`; ``lce`` the CE lengths
+    solved for the sarcomere lengths of ``x`` (``lce`` on entry is the guess).
     """
     nrow = mesh.nrow
     n_el = mesh.n_elem
@@ -70,13 +73,16 @@ def assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mes
                 kt += df
             res[a] += t
             res[b] -= t
-            add_spring(ab, a, b, kt)
-    _desmin(x, mesh, res, ab)
+            if sparse:
+                add_longitudinal(ab, a, nrow, kt)
+            else:
+                add_spring(ab, a, b, kt)
+    _desmin(x, mesh, res, ab, lk, sparse)
 
 
 @njit(**_JIT)
-def _desmin(x, mesh, res, ab):
-    """Desmin forces into ``res``; their tangents into ``ab`` unless it has no rows."""
+def _desmin(x, mesh, res, ab, lk, sparse):
+    """Desmin forces into ``res``; their tangents into ``ab`` (and ``lk``) unless it has no rows."""
     links = mesh.links
     for i in range(links.a.shape[0]):
         a = links.a[i]
@@ -84,7 +90,9 @@ def _desmin(x, mesh, res, ab):
         f, df = desmin_extension(x[b] - x[a] - links.offset[i], links.rest[i])
         res[a] += links.k[i] * f
         res[b] -= links.k[i] * f
-        if ab.shape[0]:
+        if sparse:
+            add_link(ab, lk, i, a, b, links.k[i] * df)
+        elif ab.shape[0]:
             add_spring(ab, a, b, links.k[i] * df)
 
 
@@ -110,7 +118,7 @@ def elastic_forces(x, grips, lce, mesh, res):
                 t += max(0.0, mesh.s * (length - lce[q0 + e]))
             res[a] += t
             res[b] -= t
-    _desmin(x, mesh, res, np.empty((0, 1)))
+    _desmin(x, mesh, res, np.empty((0, 1)), np.empty(0), False)
 
 
 @njit(**_JIT)

@@ -12,23 +12,30 @@ def grid(x_flat: np.ndarray, mesh: Mesh) -> np.ndarray:
     return x_flat.reshape(mesh.n_elem + 1, mesh.nrow).T
 
 
+def myofibril_rows(mesh: Mesh) -> np.ndarray:
+    """Rows of myofibrils 1..R, in myofibril order."""
+    rows = np.flatnonzero(mesh.ce_row >= 0)
+    return rows[np.argsort(mesh.ce_row[rows])]
+
+
 def sarcomere_lengths(x: np.ndarray, mesh: Mesh) -> np.ndarray:
     """(R, N) lengths of the myofibril elements [um]."""
-    return np.diff(grid(x, mesh)[1:-1], axis=1)
+    return np.diff(grid(x, mesh)[myofibril_rows(mesh)], axis=1)
 
 
 def mean_sl(x: np.ndarray, mesh: Mesh) -> float:
-    g = grid(x, mesh)[1:-1]
+    g = grid(x, mesh)[myofibril_rows(mesh)]
     return float((g[:, -1] - g[:, 0]).mean() / mesh.n_elem)
 
 
-def stagger_per_zdisk(x: np.ndarray, mesh: Mesh) -> np.ndarray:
-    """|x_{i+1,j} - x_{i,j}| between laterally adjacent myofibril Z-disks, averaged per column.
+def stagger_per_zdisk(x: np.ndarray, mesh: Mesh, neighbours: np.ndarray) -> np.ndarray:
+    """|x_b - x_a| over every pair (a, b) of laterally adjacent myofibril rows (``neighbours``,
+    ``Lattice.neighbours``), averaged per Z-disk column [um].
 
     ECM rows carry no Z-disks and are left out (docs/model.md M-14).
     """
-    g = grid(x, mesh)[1:-1]
-    return np.abs(np.diff(g, axis=0)).mean(axis=0)
+    g = grid(x, mesh)
+    return np.abs(g[neighbours[:, 1]] - g[neighbours[:, 0]]).mean(axis=0)
 
 
 def tendon_forces(x: np.ndarray, v: np.ndarray, grips: np.ndarray, grip_velocity: np.ndarray,

@@ -33,8 +33,9 @@ class Params(BaseModel):
     myofibril_diameter_um: float = _f("myofibril_diameter_um", "myofibril diameter [um]", gt=0)
     max_contractile_stress_kPa: float = _f("max_contractile_stress_kPa", "maximum contractile stress of a sarcomere [kPa]", gt=0)
     sl_range_um: float = _f("sl_range_um", "initial SL range end-to-centre, delta_SL of Eq 8 [um]", ge=0)
-    n_sarcomeres: int = _f("n_sarcomeres", "sarcomeres in series per myofibril", ge=2, le=5000)
-    n_myofibrils: int = _f("n_myofibrils", "myofibrils in parallel", ge=2, le=200)
+    n_sarcomeres: int = _f("n_sarcomeres", "sarcomeres in series per myofibril (no upper cap: "
+                           "the solver's memory estimate is checked before a run)", ge=2)
+    n_myofibrils: int = _f("n_myofibrils", "myofibrils in parallel (no upper cap, as n_sarcomeres)", ge=2)
     passive_m_um: float = _f("passive_m_um", "passive tension constant m of Eq 3 [um]", gt=0)
     passive_lambda_um: float = _f("passive_lambda_um", "passive tension constant lambda of Eq 3 [um]", gt=0)
     lt_zero_short_um: float = _f("lt_zero_short_um", "length-tension: zero force below this SL [um]", gt=0)
@@ -69,6 +70,9 @@ class Params(BaseModel):
     placement_columns: Literal["natural", "rotated"] = _f(
         "placement_columns", "order of the link ids within an interface in the placement vector: "
         "column 1 first, or rolled by half (M-18)")
+    geometry: Literal["planar", "hexagonal"] = _f(
+        "geometry", "cross-section: the paper's planar sheet of myofibril rows between two ECM rows, "
+        "or a 3D hexagonal bundle ringed by ECM rows (M-19)")
     ecm_attachment: Literal["tendon"] = _f("ecm_attachment", "how ECM rows meet the grips (M-12)")
     ecm_model: Literal["exponential", "linear"] = _f("ecm_model", "ECM element law: Eq 3 form or Hookean (M-7)")
     stress_force: Literal["myofibril", "total"] = _f("stress_force", "force that 'stress' divides (M-13)")

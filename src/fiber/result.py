@@ -29,8 +29,8 @@ from .durable import fsync_directory
 from .params import Params
 from .protocols import FixedEnd, PassiveStretch, protocol_from_dict
 
-TABLES = ("time_series", "stagger", "sl_trace", "sarcomeres")
-_INTEGER_COLUMNS = ("zdisk", "myofibril", "sarcomere")
+TABLES = ("time_series", "stagger", "sl_trace", "sarcomeres", "myofibrils")
+_INTEGER_COLUMNS = ("zdisk", "myofibril", "sarcomere", "ecm_distance")
 METADATA_KEY = b"fiber"
 _METADATA_FIELDS = ("version", "seed", "integrator", "protocol", "params", "desmin", "summary")
 
@@ -60,6 +60,8 @@ class Result:
     stagger: pd.DataFrame       # stagger per Z-disk at the stagger samples
     sl_trace: pd.DataFrame      # every SL of the traced myofibril over the activation
     sarcomeres: pd.DataFrame    # per sarcomere: lambda, p, initial / final SL (and at activation)
+    # per myofibril: cross-section position, ECM distance, end SL (empty in files before it)
+    myofibrils: pd.DataFrame = field(default_factory=pd.DataFrame)
     version: str = field(default="")
 
     def metadata(self) -> dict[str, Any]:

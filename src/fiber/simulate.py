@@ -12,7 +12,8 @@ import pandas as pd
 from . import observables as obs
 from . import plausibility
 from .desmin import Desmin
-from .mesh import build
+from .memory import check_fits
+from .mesh import build, lattice_of
 from .params import Params
 from .protocols import FixedEnd, PassiveStretch, phases
 from .provenance import source_fingerprint
@@ -46,16 +47,20 @@ def simulate(protocol: PassiveStretch | FixedEnd, params: Params | None = None,
     seed = int(seed)
     fiber_rng, desmin_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
     R, N = params.n_myofibrils, params.n_sarcomeres
-    trace_row = getattr(protocol, "trace_myofibril", None) or (R + 1) // 2
+    lattice = lattice_of(params)
+    check_fits(params, integrator, integrator_options.get("linear_solver", "auto"), lattice)
+    trace_row = getattr(protocol, "trace_myofibril", None) or (
+        (R + 1) // 2 if lattice.kind == "planar" else lattice.central_myofibril)
     if trace_row > R:
         raise ValueError(f"protocol 'trace_myofibril': must be in 1..{R} (got {trace_row})")
     param_warnings = plausibility.parameter_warnings(params)
     plausibility.warn(param_warnings)
-    mask = desmin.mask(R, N, params.placement_sd_links, desmin_rng, params.placement_columns)
-    mesh, init = build(params, mask, protocol.sl_start_um, fiber_rng)
+    mask = desmin.mask_for(lattice.pair_distance, N, params.placement_sd_links, desmin_rng,
+                           params.placement_columns)
+    mesh, init = build(params, mask, protocol.sl_start_um, fiber_rng, lattice)
     solver = make_integrator(integrator, mesh, **integrator_options)
     plan = phases(protocol, N, float(init.sl.mean()))
-    recorder = _Recorder(mesh, params, trace_row)
+    recorder = _Recorder(mesh, lattice, params, trace_row)
     bar = _progress(progress, sum(p.duration_s for p in plan))
 
     wall0 = time.perf_counter()
@@ -96,7 +101,7 @@ def simulate(protocol: PassiveStretch | FixedEnd, params: Params | None = None,
     summary.update(
         protocol=protocol.kind, seed=seed, desmin=desmin.label, desmin_fraction=desmin.fraction,
         placement=desmin.placement, n_links=int(mask.sum()),
-        n_myofibrils=R, n_sarcomeres=N, integrator=integrator, wall_s=wall,
+        n_myofibrils=R, n_sarcomeres=N, geometry=params.geometry, integrator=integrator, wall_s=wall,
         n_steps=solver.n_steps, n_rejected=solver.n_rejected, version=__version__,
         source_fingerprint=source_fingerprint("simulation"), warnings=param_warnings + found,
     )
@@ -124,8 +129,9 @@ def _progress(progress, total_s: float):
 class _Recorder:
     """Collects the observables at sample times into tidy rows."""
 
-    def __init__(self, mesh, params: Params, trace_row: int):
+    def __init__(self, mesh, lattice, params: Params, trace_row: int):
         self.mesh = mesh
+        self.lattice = lattice
         d = params.derived()
         self.area = params.n_myofibrils * d.area_myofibril_um2
         self.stress_force = params.stress_force
@@ -142,7 +148,7 @@ class _Recorder:
         myo = mesh.ce_row >= 0
         f_myo = 0.5 * (left[myo].sum() + right[myo].sum())
         f_tot = 0.5 * (left.sum() + right.sum())
-        per_zdisk = obs.stagger_per_zdisk(x, mesh)
+        per_zdisk = obs.stagger_per_zdisk(x, mesh, self.lattice.neighbours)
         sl = obs.mean_sl(x, mesh)
         row = dict(
             t_s=t, phase=phase, t_phase_s=t_phase,
@@ -189,11 +195,18 @@ class _Recorder:
         return out
 
     def tables(self, mesh, init) -> dict[str, pd.DataFrame]:
-        R, N = mesh.nrow - 2, mesh.n_elem
+        lattice = self.lattice
+        rows = lattice.myofibril_rows
+        R, N = rows.size, mesh.n_elem
         sarcomeres = pd.DataFrame(dict(
             myofibril=np.repeat(np.arange(1, R + 1), N), sarcomere=np.tile(np.arange(1, N + 1), R),
-            lambda_um=mesh.lam[1:-1].ravel(), p_nN=mesh.p[1:-1].ravel(),
+            lambda_um=mesh.lam[rows].ravel(), p_nN=mesh.p[rows].ravel(),
             **{k: v.ravel() for k, v in self.snapshots.items()}))
+        final = self.snapshots["sl_final_um"]
+        myofibrils = pd.DataFrame(dict(
+            myofibril=np.arange(1, R + 1), y_um=lattice.y_um[rows], z_um=lattice.z_um[rows],
+            ecm_distance=lattice.row_distance[rows],
+            end_sl_final_um=0.5 * (final[:, 0] + final[:, -1]), sl_final_mean_um=final.mean(axis=1)))
         n_z = N + 1
         stagger = pd.DataFrame(dict(
             t_s=np.repeat([s[0] for s in self.stagger_rows], n_z),
@@ -210,4 +223,4 @@ class _Recorder:
             sarcomere=np.tile(np.arange(1, N + 1), n_tr),
             sl_um=np.concatenate([s[2] for s in self.trace_rows]) if n_tr else np.zeros(0)))
         return dict(time_series=pd.DataFrame(self.rows), stagger=stagger, sl_trace=trace,
-                    sarcomeres=sarcomeres)
+                    sarcomeres=sarcomeres, myofibrils=myofibrils)

@@ -53,6 +53,7 @@ OPEN_CHOICES = {
     "activation_time_constant_s": 0.005,  # Eq 9
     "placement_sd_links": 200.0,  # M-11 SD of the placement draw (Results)
     "placement_columns": "natural",  # M-18 order of the link ids within an interface
+    "geometry": "planar",  # M-19 the paper's 2D sheet (or a 3D hexagonal bundle)
     "ecm_attachment": "tendon",  # M-12 how ECM rows meet the grips
     "ecm_model": "linear",  # M-7 ECM element law (Hookean, modulus 6.5 MPa)
     "stress_force": "myofibril",  # M-13 which force "stress" divides

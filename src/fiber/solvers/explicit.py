@@ -13,7 +13,6 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..banded import cholesky, solve
 from ..errors import ParameterError
 from ..kernels import (
     activation,
@@ -25,6 +24,7 @@ from ..kernels import (
     grip_terms,
     update_contractile,
 )
+from ..linalg.banded import cholesky, solve
 from .base import MAX_LENGTH_UM, MIN_LENGTH_UM, Integrator
 
 BAD_FORCE, BAD_STATE = 1, 2  # what stopped _steps

@@ -17,7 +17,6 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..banded import cholesky, solve
 from ..kernels import (
     activation,
     assemble_implicit,
@@ -26,6 +25,10 @@ from ..kernels import (
     first_non_finite,
     update_contractile,
 )
+from ..linalg import choose
+from ..linalg.banded import cholesky, solve
+from ..linalg.sparse import NOT_SPD as PCG_NOT_SPD
+from ..linalg.sparse import pcg
 from .base import MAX_LENGTH_UM, MIN_LENGTH_UM, Integrator
 
 MIN_STEP_S = 1e-12  # a step this small after rejections means the state cannot be continued
@@ -33,8 +36,9 @@ MIN_STEP_S = 1e-12  # a step this small after rejections means the state cannot 
 
 # Outcome of one Newton solve (_newton's third return value) and how a failure reads.
 # ERROR_TOO_LARGE is the other reason to reject an attempt.
-CONVERGED, BAD_FORCE, NOT_SPD, BAD_UPDATE, NO_CONVERGENCE, BAD_CE, ERROR_TOO_LARGE = range(7)
+CONVERGED, BAD_FORCE, NOT_SPD, BAD_UPDATE, NO_CONVERGENCE, BAD_CE, ERROR_TOO_LARGE, NO_PCG = range(8)
 _FAILURE = {
+    NO_PCG: "linear solve (PCG) not converged",
     BAD_FORCE: "non-finite nodal force",
     NOT_SPD: "tangent matrix not positive definite",
     BAD_UPDATE: "non-finite Newton update",
@@ -47,8 +51,9 @@ DONE, UNDERFLOW, BAD_STATE = range(3)
 
 
 @njit(cache=True, nogil=True)
-def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab, tol, max_iter):
-    """Solve one implicit step in place.
+def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, lin, tol, max_iter,
+            stats):
+    """Solve one implicit step in place (``lin``: the linear solver's arrays, :func:`_linear`).
 
     Returns ``(iterations, node, status)``: iterations used (negative on failure), the flat
     index of the node where it failed (or of the largest update of the last iteration) and
@@ -58,14 +63,23 @@ def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab
     """
     worst = 0
     for it in range(1, max_iter + 1):
-        assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab)
+        ab, lk, work, sparse, rtol, max_cg = lin
+        assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab, lk,
+                          sparse)
         bad = first_non_finite(res)
         if bad >= 0:
             return -it, bad, BAD_FORCE
-        bad = cholesky(ab)
-        if bad >= 0:
-            return -it, bad, NOT_SPD
-        solve(ab, res)
+        if sparse:
+            cg = pcg(ab, lk, mesh.links.a, mesh.links.b, mesh.nrow, res, work, rtol, max_cg)
+            if cg < 0:
+                node = max(0, int(work[5, 0]))
+                return -it, node, NOT_SPD if cg == PCG_NOT_SPD else NO_PCG
+            stats[3] += cg
+        else:
+            bad = cholesky(ab)
+            if bad >= 0:
+                return -it, bad, NOT_SPD
+            solve(ab, res)
         bad = first_non_finite(res)
         if bad >= 0:
             return -it, bad, BAD_UPDATE
@@ -158,13 +172,13 @@ def _ce_node(q, mesh):
 
 @njit(cache=True, nogil=True)
 def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newton, grips0, gv,
-             t0, t_act, mesh, vel, res, ab, stats, fail):
+             t0, t_act, mesh, vel, res, lin, stats, fail):
     """Adaptive steps from the newest history point until ``t_stop``, compiled end to end.
 
     The history ``(ht, hx, hl)[:nh]`` (oldest first, at most 3 points) holds the last accepted
     times, positions and CE lengths and is updated in place. With ``exact`` the steps end
     exactly at ``t_stop`` (a phase end), otherwise at the first step past it (a sample time,
-    read by dense output). ``stats`` counts steps, rejections and Newton iterations; ``t_act``
+    read by dense output). ``stats`` counts steps, rejections, Newton and PCG iterations; ``t_act``
     is NaN before activation. Returns ``(nh, h, code)``: ``DONE``, or ``UNDERFLOW`` /
     ``BAD_STATE`` with ``fail = (time, node, reason)`` of the attempt that stops the run.
     """
@@ -222,7 +236,7 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
         _combine(w, hl, nh, lce)
         p_act = activation(t_new - t_act, mesh.p0, mesh.tau_act) if t_act == t_act else 0.0
         it, node, reason = _newton(x, x_hist, g_new, g_hist, lce_hist, lce, h_eff, p_act, mesh,
-                                   res, ab, newton_tol, max_newton)
+                                   res, lin, newton_tol, max_newton, stats)
         stats[2] += abs(it)
         accepted = it > 0
         factor = 0.25  # after a failed Newton or a non-finite trial state (N-4)
@@ -287,14 +301,20 @@ class ImplicitIntegrator(Integrator):
     largest update is below ``newton_tol_um``, 1/20 of ``atol_um`` (docs/model.md N-3): the
     iteration error then sits far below the truncation error the step is accepted with.
     The whole step loop between two sample times runs compiled (:func:`_advance`).
+
+    ``linear_solver`` is the solve of each Newton iteration (:mod:`fiber.linalg`): ``banded``
+    Cholesky, ``pcg`` (to a relative residual ``pcg_rtol``), or ``auto`` by the number of rows
+    (docs/model.md N-7).
     """
 
     name = "default"
     adaptive = True
 
     def __init__(self, mesh, atol_um: float = 2e-5, h0_s: float = 2e-5, h_max_s: float = 0.05,
-                 newton_tol_um: float = 1e-6, max_newton: int = 12):
+                 newton_tol_um: float = 1e-6, max_newton: int = 12, linear_solver: str = "auto",
+                 pcg_rtol: float = 1e-6, pcg_max_iter: int = 1000):
         super().__init__(mesh)
+        self.linear_solver = choose(linear_solver, mesh.nrow)
         self.atol = atol_um
         self.h0 = h0_s
         self.h_max = h_max_s
@@ -303,13 +323,19 @@ class ImplicitIntegrator(Integrator):
         n = mesh.nrow * (mesh.n_elem + 1)
         n_ce = int((mesh.ce_row >= 0).sum()) * mesh.n_elem
         self._res = np.zeros(n)
-        self._ab = np.zeros((n, mesh.nrow + 1))
+        if self.linear_solver == "pcg":
+            self._lin = (np.zeros((n, 2)), np.zeros(mesh.links.a.size), np.zeros((6, n)), True,
+                         float(pcg_rtol), int(pcg_max_iter))
+        else:
+            self._lin = (np.zeros((n, mesh.nrow + 1)), np.zeros(0), np.zeros((0, 0)), False,
+                         0.0, 0)
         self._ht = np.zeros(3)
         self._hx = np.zeros((3, n))
         self._hl = np.zeros((3, n_ce))
         self._nh = 0
         self._vel = np.zeros(n)
-        self._stats = np.zeros(3, np.int64)
+        self._stats = np.zeros(4, np.int64)
+        self.n_linear_iterations = 0
         self._fail = np.zeros(3)
 
     def start_phase(self, t0, x, lce, grips, grip_velocity, t_activation):
@@ -344,10 +370,11 @@ class ImplicitIntegrator(Integrator):
         self._nh, self.h, code = _advance(
             self._ht, self._hx, self._hl, self._nh, self.h, t_stop, exact, self.atol, self.h_max,
             self.newton_tol, self.max_newton, self.grips0, self.grip_velocity, self.t0, t_act,
-            self.mesh, self._vel, self._res, self._ab, stats, self._fail)
+            self.mesh, self._vel, self._res, self._lin, stats, self._fail)
         self.n_steps += int(stats[0])
         self.n_rejected += int(stats[1])
         self.n_iterations += int(stats[2])
+        self.n_linear_iterations += int(stats[3])
         newest = self._nh - 1
         self.t = float(self._ht[newest])
         self.x, self.lce = self._hx[newest].copy(), self._hl[newest].copy()

@@ -1,0 +1,55 @@
+"""What a run needs in memory, checked before any work: the size limit of a fiber is the machine's.
+
+The estimate counts the arrays that grow with the mesh: the integrator's history and matrix
+(band storage ``n x (nrow + 1)``, or the PCG's ``O(n)`` storage), the mesh constants and the
+per-sarcomere result tables. It is an upper bound within a few tens of percent of the measured
+peak (benchmarks/scale.py).
+"""
+
+from __future__ import annotations
+
+import os
+
+from .errors import ParameterError
+from .linalg import choose
+from .mesh import Lattice, lattice_of
+from .params import Params
+
+_F8 = 8
+
+
+def estimate_bytes(params: Params, integrator: str = "default", linear_solver: str = "auto",
+                   lattice: Lattice | None = None) -> int:
+    """Peak bytes of one run of ``params`` (integrator ``default`` or ``paper``)."""
+    lattice = lattice if lattice is not None else lattice_of(params)
+    nrow, R, N = lattice.nrow, lattice.n_myofibrils, params.n_sarcomeres
+    n = nrow * (N + 1)
+    n_links = lattice.n_pairs * (N - 1)
+    solver = "banded" if integrator == "paper" else choose(linear_solver, nrow)
+    matrix = n * (nrow + 1) if solver == "banded" else n * 8 + n_links
+    state = 12 * n + 8 * R * N          # history, predictor, residual, velocity; CE lengths
+    mesh = 3 * nrow * N + 5 * n_links   # p, lambda, linear rest length; links
+    tables = 12 * R * N                 # per-sarcomere snapshots and the result's tables
+    return _F8 * (matrix + state + mesh + tables)
+
+
+def available_bytes() -> int:
+    """Physical memory of this machine."""
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):  # not on every platform
+        return 2 ** 62
+
+
+def check_fits(params: Params, integrator: str = "default", linear_solver: str = "auto",
+               lattice: Lattice | None = None) -> None:
+    """Raise :class:`ParameterError` naming the mesh size if the run cannot fit in memory."""
+    need = estimate_bytes(params, integrator, linear_solver, lattice)
+    have = available_bytes()
+    if need > have:
+        hint = (" (the paper integrator needs the full band; use the default integrator)"
+                if integrator == "paper" else "")
+        raise ParameterError(
+            f"n_myofibrils = {params.n_myofibrils}, n_sarcomeres = {params.n_sarcomeres} "
+            f"({params.geometry}): the run needs about {need / 2**30:.1f} GiB, this machine has "
+            f"{have / 2**30:.1f} GiB{hint}; choose a smaller mesh")
