@@ -8,23 +8,34 @@ peak (benchmarks/scale.py).
 
 from __future__ import annotations
 
+import math
 import os
 
 from .errors import ParameterError
 from .linalg import choose
-from .mesh import Lattice, lattice_of
+from .mesh import Lattice
 from .params import Params
 
 _F8 = 8
 
 
+def lattice_size(params: Params) -> tuple[int, int]:
+    """(rows, candidate pairs) of the cross-section, without building it: exact for the planar
+    sheet, the full-hexagon counts (ring of 2 sqrt(3R) perimeter myofibrils) for a bundle."""
+    R = params.n_myofibrils
+    if params.geometry == "hexagonal":
+        perimeter = math.ceil(2 * math.sqrt(3 * R))
+        return R + perimeter, 3 * R + 3 * perimeter
+    return R + 2, R + 1
+
+
 def estimate_bytes(params: Params, integrator: str = "default", linear_solver: str = "auto",
                    lattice: Lattice | None = None) -> int:
     """Peak bytes of one run of ``params`` (integrator ``default`` or ``paper``)."""
-    lattice = lattice if lattice is not None else lattice_of(params)
-    nrow, R, N = lattice.nrow, lattice.n_myofibrils, params.n_sarcomeres
+    nrow, pairs = (lattice.nrow, lattice.n_pairs) if lattice is not None else lattice_size(params)
+    R, N = params.n_myofibrils, params.n_sarcomeres
     n = nrow * (N + 1)
-    n_links = lattice.n_pairs * (N - 1)
+    n_links = pairs * (N - 1)
     solver = "banded" if integrator == "paper" else choose(linear_solver, nrow)
     matrix = n * (nrow + 1) if solver == "banded" else n * 8 + n_links
     state = 12 * n + 8 * R * N          # history, predictor, residual, velocity; CE lengths

@@ -50,6 +50,9 @@ POSTPROCESSING: dict[str, tuple[str, ...]] = {
                            "global_sensitivity/calibration.py"),
     "global_report": (*_GLOBAL_POINT, "global_sensitivity/analysis.py", "global_sensitivity/calibration.py",
                       "global_sensitivity/report.py"),
+    # the scale study's tables, verdicts and page (its runs are plain simulations)
+    "scale": ("scale/__init__.py", "scale/study.py", "scale/analysis.py", "scale/report.py",
+              "aggregate.py", "sensitivity.py", "figures.py"),
 }
 # Never imported by the workflow's jobs. The CLI and the calibration study are not used by the
 # workflow at all; the design is read when Snakemake builds the DAG, and what it decides for a

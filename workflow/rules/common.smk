@@ -6,6 +6,9 @@
 # (fiber.params.relevant_fields), so editing a parameter in the config reruns exactly the
 # batches that use it.
 
+import re
+from pathlib import Path
+
 from matplotlib.colors import is_color_like
 from snakemake.exceptions import WorkflowError
 
@@ -13,6 +16,7 @@ import fiber
 from fiber.design import Design, DesignError
 import fiber.global_sensitivity.calibration
 from fiber.global_sensitivity import GlobalStudy
+from fiber.scale import ScaleStudy
 from fiber.figures import FIG2_FIELDS
 
 RUNS_DIR = "results/runs"
@@ -42,6 +46,17 @@ if "global_sensitivity" in TARGETS and not GLOBAL.enabled:
     config_error(
         "targets",
         "global_sensitivity is a target but global_sensitivity.enabled is false",
+    )
+SCALE_DIR = "results/scale"
+try:
+    SCALE = ScaleStudy(config, out_dir=SCALE_DIR)
+except DesignError as exc:
+    config_error(exc.key, str(exc).split(": ", 1)[1])
+if {"scale", "scale_large"} & set(TARGETS) and not SCALE.enabled:
+    config_error("targets", "scale is a target but scale_study.enabled is false")
+if "scale_large" in TARGETS and not SCALE.large:
+    config_error(
+        "targets", "scale_large is a target but scale_study.large is not given"
     )
 
 BASE = DESIGN.base
@@ -134,3 +149,62 @@ def validation_tables():
     if MESH_SCALES:
         names.append("mesh_check")
     return {n: f"{TABLES_DIR}/{n}.parquet" for n in names}
+
+
+# ---------------------------------------------------------------- scale study (rules/scale.smk)
+def _tags(fibers):
+    return "|".join(re.escape(f.tag) for f in fibers) or "^$"
+
+
+def scale_outputs(large):
+    seeds = SCALE.large_seeds if large else SCALE.seeds
+    return [
+        f"{SCALE_DIR}/runs/{{fiber}}/{{protocol}}/{{label}}/seed{s}.parquet"
+        for s in seeds
+    ]
+
+
+def scale_specs(large):
+    """params function: the plain-dict RunSpec of every output of a batch, in output order."""
+
+    def specs(wildcards):
+        key = f"{wildcards.fiber}/{wildcards.protocol}/{wildcards.label}"
+        return [spec.to_dict() for _, spec in SCALE.batches(large)[key]]
+
+    return specs
+
+
+def scale_table_outputs(*names):
+    return {
+        f"{n}_{ext}": f"{SCALE_DIR}/tables/{n}.{ext}"
+        for n in names
+        for ext in ("csv", "parquet")
+    }
+
+
+def scale_report_input():
+    out = {
+        k: v
+        for k, v in scale_table_outputs(
+            "scale_fibers", "scale_attenuation", "scale_verdicts"
+        ).items()
+        if k.endswith("parquet")
+    }
+    section = SCALE.section_runs()
+    if section:
+        out["section_wt"], out["section_null"] = section
+    if "scale_large" in TARGETS:
+        out["large"] = f"{SCALE_DIR}/tables/scale_large.parquet"
+    return out
+
+
+def scale_figures():
+    """The figures of the page; the cross-section map only if the design has a bundle."""
+    names = ["scale_size", "scale_attenuation"]
+    if SCALE.section_runs():
+        names.append("scale_section")
+    return {
+        f"{f}_{ext}": f"{SCALE_DIR}/figures/{f}.{ext}"
+        for f in names
+        for ext in ("png", "pdf")
+    }

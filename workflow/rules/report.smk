@@ -7,6 +7,10 @@ def all_targets():
         out += reproduction_targets()
     if "global_sensitivity" in TARGETS:
         out += list(global_report_outputs().values())
+    if "scale" in TARGETS or "scale_large" in TARGETS:
+        out += ["results/scale.md"]
+    if "scale_large" in TARGETS:
+        out += [f"{SCALE_DIR}/tables/scale_large.csv"]
     return out
 
 

@@ -42,7 +42,7 @@ definitions:
 properties:
   targets:
     type: array
-    items: {type: string, enum: [reproduction, global_sensitivity]}
+    items: {type: string, enum: [reproduction, global_sensitivity, scale, scale_large]}
     uniqueItems: true
     minItems: 1
     description: what `snakemake` builds by default; the paper's reproduction unless set
@@ -86,6 +86,48 @@ properties:
           seeds: {$ref: "#/definitions/seeds"}
           seed: {type: integer, minimum: 0, description: seed of the optimiser}
           candidates: {type: integer, minimum: 0, maximum: 20, description: sampled sets checked beside the proposal}
+  scale_study:
+    type: object
+    additionalProperties: false
+    required: [enabled]
+    description: the scale study (fiber.scale, docs/pipeline.md); config/scale.yaml enables it
+    properties:
+      enabled: {type: boolean}
+      planar:
+        description: myofibril counts of the planar sheets
+        type: array
+        items: {type: integer, minimum: 2}
+        uniqueItems: true
+      hexagonal:
+        description: myofibril counts of the hexagonal bundles
+        type: array
+        items: {type: integer, minimum: 2}
+        uniqueItems: true
+      n_sarcomeres: {type: integer, minimum: 2}
+      seeds: {$ref: "#/definitions/seeds"}
+      fractions:
+        type: array
+        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+        uniqueItems: true
+      placements:
+        type: array
+        items: {type: string, enum: [random, ecm, central]}
+        uniqueItems: true
+      ecm_interfaces: {type: boolean}
+      large:
+        description: the opt-in target scale_large (wild type and null fixed-end)
+        type: object
+        additionalProperties: false
+        required: [n_myofibrils, n_sarcomeres]
+        properties:
+          geometry: {type: string, enum: [planar, hexagonal]}
+          n_myofibrils: {type: integer, minimum: 2}
+          n_sarcomeres: {type: integer, minimum: 2}
+          seeds:
+            type: array
+            items: {type: integer, minimum: 0}
+            minItems: 1
+            uniqueItems: true
   integrator:
     type: string
     description: integrator name passed to fiber.simulate (checked against fiber.solvers.INTEGRATORS in workflow/rules/common.smk)

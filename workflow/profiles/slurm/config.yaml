@@ -112,6 +112,22 @@ set-resources:
   global_sobol:
     mem_mb: 1000
     runtime: 5
+  # scale study (config/scale.yaml): a batch is all seeds of one fiber and condition; here a
+  # 61-myofibril bundle's partial-desmin run took ~1-2 min and a 127-bundle's ~2-5 min, so
+  # a batch of 10 seeds fits in 60 min
+  scale_simulate:
+    mem_mb: 2000
+    runtime: 60
+  # the ~1 M-sarcomere bundle (scale_large): one run per job, ~1 GB measured, hours of CPU
+  scale_simulate_large:
+    mem_mb: 8000
+    runtime: 480
+  scale_tables:
+    mem_mb: 2000
+    runtime: 10
+  scale_large_tables:
+    mem_mb: 2000
+    runtime: 10
 
 # ---- grouping of short jobs -------------------------------------------------
 # Every simulation job is a batch of seconds to a minute (68 batches of 358
@@ -161,6 +177,10 @@ groups:
   - global_sobol=post
   - global_calibration=post
   - global_report=post
+  - scale_simulate=sim
+  - scale_tables=post
+  - scale_large_tables=post
+  - scale_report=post
 group-components:
   - sim=3
   - post=20

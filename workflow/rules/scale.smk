@@ -1,0 +1,99 @@
+# Scale study (fiber.scale; docs/pipeline.md, docs/model.md S-1..S-3): the paper's findings on
+# planar sheets and hexagonal bundles of growing size, and the Discussion's conjectures C1-C3.
+#   snakemake -j2 --configfile config/scale.yaml
+# One job per fiber, protocol and condition (all seeds, one Parquet file each); the large
+# fiber (wild type and null) is the opt-in target scale_large.
+
+
+rule scale_simulate:
+    output:
+        scale_outputs(False),
+    log:
+        f"{LOGS_DIR}/scale_simulate/{{fiber}}/{{protocol}}/{{label}}.log",
+    benchmark:
+        f"{BENCH_DIR}/scale_simulate/{{fiber}}/{{protocol}}/{{label}}.tsv"
+    wildcard_constraints:
+        fiber=_tags(SCALE.fibers),
+        protocol="passive|fixed-end",
+        label=r"wt|null|ecm_links|0\.\d+-(ecm|random|central)",
+    conda:
+        "../envs/fiber.yaml"
+    params:
+        code=fiber.provenance.source_fingerprint("simulation"),
+        specs=scale_specs(False),
+    script:
+        "../scripts/simulate.py"
+
+
+rule scale_simulate_large:
+    output:
+        scale_outputs(True),
+    log:
+        f"{LOGS_DIR}/scale_simulate_large/{{fiber}}/{{protocol}}/{{label}}.log",
+    benchmark:
+        f"{BENCH_DIR}/scale_simulate_large/{{fiber}}/{{protocol}}/{{label}}.tsv"
+    wildcard_constraints:
+        fiber=_tags(SCALE.large),
+        protocol="fixed-end",
+        label="wt|null",
+    conda:
+        "../envs/fiber.yaml"
+    params:
+        code=fiber.provenance.source_fingerprint("simulation"),
+        specs=scale_specs(True),
+    script:
+        "../scripts/simulate.py"
+
+
+rule scale_tables:
+    input:
+        SCALE.paths(),
+    output:
+        **scale_table_outputs(
+            "scale_runs", "scale_fibers", "scale_attenuation", "scale_verdicts"
+        ),
+    log:
+        f"{LOGS_DIR}/scale_tables.log",
+    conda:
+        "../envs/fiber.yaml"
+    params:
+        code=fiber.provenance.source_fingerprint("scale"),
+        out_dir=lambda w, output: str(Path(output[0]).parents[1]),
+        large=False,
+    script:
+        "../scripts/scale_tables.py"
+
+
+rule scale_large_tables:
+    input:
+        SCALE.paths(),
+        SCALE.paths(large=True),
+    output:
+        **scale_table_outputs("scale_large_runs", "scale_large"),
+    log:
+        f"{LOGS_DIR}/scale_large_tables.log",
+    conda:
+        "../envs/fiber.yaml"
+    params:
+        code=fiber.provenance.source_fingerprint("scale"),
+        out_dir=lambda w, output: str(Path(output[0]).parents[1]),
+        large=True,
+    script:
+        "../scripts/scale_tables.py"
+
+
+rule scale_report:
+    input:
+        **scale_report_input(),
+    output:
+        **scale_figures(),
+        page="results/scale.md",
+    log:
+        f"{LOGS_DIR}/scale_report.log",
+    conda:
+        "../envs/fiber.yaml"
+    params:
+        code=fiber.provenance.source_fingerprint("scale"),
+        seeds=len(SCALE.seeds),
+    script:
+        "../scripts/scale_report.py"

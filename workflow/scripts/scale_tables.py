@@ -1,0 +1,19 @@
+"""Tables of the scale study (fiber.scale.analysis) from its run files."""
+
+import logging
+import sys
+
+from fiber.aggregate import write_table
+from fiber.scale.analysis import analyse
+from fiber.scale.study import ScaleStudy
+
+snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+sys.stderr = open(snakemake.log[0], "a")
+
+study = ScaleStudy(snakemake.config, out_dir=snakemake.params.out_dir)
+tables = analyse(study, large=snakemake.params.large)
+for key, path in snakemake.output.items():
+    if key.endswith("_parquet"):
+        write_table(tables[key[: -len("_parquet")]], path[: -len(".parquet")])
+logging.info("wrote %s", list(snakemake.output))
