@@ -1,4 +1,4 @@
-"""The ``fiber`` command line: run one simulation, summarise a result, list parameters."""
+"""The ``fiber`` command line: run one simulation, summarise or animate results, list parameters."""
 
 from __future__ import annotations
 
@@ -61,9 +61,29 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--linear-solver", help="default integrator's linear solve: auto (by size, "
                      "default) | banded | pcg")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.add_argument("--positions", action="store_true",
+                     help="also store every node's position at the stagger samples "
+                     "(for `fiber animate`)")
 
     summ = sub.add_parser("summary", help="print a result's summary as one JSON object")
     summ.add_argument("path")
+
+    anim = sub.add_parser("animate",
+                          help="animate the Z-disks of runs written with `fiber run --positions`")
+    anim.add_argument("runs", nargs="+", metavar="RUN.parquet", help="run files, side by side")
+    anim.add_argument("--out", required=True, help="animation file: .gif, or .mp4 (needs ffmpeg)")
+    anim.add_argument("--fps", type=float, default=5.0,
+                      help="frames (samples) per second (default 5)")
+    anim.add_argument("--label", action="append", metavar="TEXT",
+                      help="panel title, once per run in order (default: desmin condition, seed)")
+    anim.add_argument("--xlim", type=float, nargs=2, metavar=("MIN_UM", "MAX_UM"),
+                      help="position range shown [um] (default: the whole fiber)")
+    anim.add_argument("--zoom-ends", type=int, nargs="?", const=10, metavar="N",
+                      help="show the first and last N sarcomeres (default 10), not the whole fiber")
+    anim.add_argument("--rows", default="axis", choices=["axis", "all"],
+                      help="hexagonal bundle: its slice through the axis (default) or every "
+                      "row, ordered by y")
+    anim.add_argument("--dpi", type=int, default=100)
 
     par = sub.add_parser("params", help="print the default parameter set with units")
     par.add_argument("--json", action="store_true", help="JSON instead of a table")
@@ -98,11 +118,22 @@ def _run(args) -> int:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PlausibilityWarning)  # printed below, one line each
         result = simulate(protocol, params, desmin, seed=args.seed, integrator=args.integrator,
-                          progress=progress, **options)
+                          progress=progress, record_positions=args.positions, **options)
     for message in result.summary["warnings"][len(early):]:  # the result's own findings
         print(f"fiber: warning: {message}", file=sys.stderr)
     result.to_parquet(args.out)
     print(json.dumps(_summary(result.summary)))
+    return 0
+
+
+def _animate(args) -> int:
+    from . import animation  # matplotlib only for this command
+
+    animation.check_suffix(args.out)
+    runs = [animation.load(path) for path in args.runs]  # every file checked before drawing
+    path = animation.animate(runs, args.out, labels=args.label, fps=args.fps, xlim_um=args.xlim,
+                             zoom_ends=args.zoom_ends, rows=args.rows, dpi=args.dpi)
+    print(path)
     return 0
 
 
@@ -137,6 +168,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "summary":
             print(json.dumps(_summary(read_metadata(args.path)["summary"])))
             return 0
+        if args.command == "animate":
+            return _animate(args)
         return _params(args)
     except ParameterError as exc:
         print(f"fiber: error: {exc}", file=sys.stderr)

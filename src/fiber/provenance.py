@@ -58,7 +58,7 @@ POSTPROCESSING: dict[str, tuple[str, ...]] = {
 # workflow at all; the design is read when Snakemake builds the DAG, and what it decides for a
 # job (its RunSpecs) is that job's params, which the params trigger already compares (the
 # global study's jobs use its helpers, so the "global" fingerprint includes it).
-NOT_IN_WORKFLOW = ("cli.py", "calibration.py", "design.py")
+NOT_IN_WORKFLOW = ("cli.py", "calibration.py", "design.py", "animation.py")
 PARTS = ("simulation", *POSTPROCESSING)
 
 

@@ -29,8 +29,11 @@ from .durable import fsync_directory
 from .params import Params
 from .protocols import FixedEnd, PassiveStretch, protocol_from_dict
 
-TABLES = ("time_series", "stagger", "sl_trace", "sarcomeres", "myofibrils")
-_INTEGER_COLUMNS = ("zdisk", "myofibril", "sarcomere", "ecm_distance")
+TABLES = ("time_series", "stagger", "sl_trace", "sarcomeres", "myofibrils", "positions",
+          "cross_section")
+_INTEGER_COLUMNS = ("zdisk", "myofibril", "sarcomere", "ecm_distance", "row")
+_FLOAT32_COLUMNS = ("x_um",)
+_OPTIONAL_TABLES = ("positions", "cross_section")  # only with simulate(record_positions=True)
 METADATA_KEY = b"fiber"
 _METADATA_FIELDS = ("version", "seed", "integrator", "protocol", "params", "desmin", "summary")
 
@@ -62,6 +65,13 @@ class Result:
     sarcomeres: pd.DataFrame    # per sarcomere: lambda, p, initial / final SL (and at activation)
     # per myofibril: cross-section position, ECM distance, end SL (empty in files before it)
     myofibrils: pd.DataFrame = field(default_factory=pd.DataFrame)
+    # Only with simulate(record_positions=True), else empty (and absent from older files).
+    # positions: one row per (stagger sample, mesh row, Z-disk): t_s, phase, t_activation_s,
+    # row (0..nrow-1), zdisk (0..N), x_um (float32, the node's position along the fiber).
+    positions: pd.DataFrame = field(default_factory=pd.DataFrame)
+    # cross_section: one row per mesh row: row, kind (myofibril | ecm), myofibril (1..R, -1
+    # for ECM), y_um, z_um (its place in the cross-section, fiber.mesh.Lattice)
+    cross_section: pd.DataFrame = field(default_factory=pd.DataFrame)
     version: str = field(default="")
 
     def metadata(self) -> dict[str, Any]:
@@ -78,15 +88,22 @@ class Result:
     def to_parquet(self, path: str | os.PathLike) -> Path:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        frames = [getattr(self, name).assign(table=name) for name in TABLES]
+        # optional tables not recorded add nothing: the file is as before they existed
+        frames = [getattr(self, name).assign(table=name) for name in TABLES
+                  if name not in _OPTIONAL_TABLES or len(getattr(self, name).columns)]
         table = pa.Table.from_pandas(pd.concat(frames, ignore_index=True), preserve_index=False)
+        split = [c for c in _FLOAT32_COLUMNS if c in table.column_names]
+        # node positions: byte-stream split lets zstd compress them (+28 % instead of +65 %
+        # for a 10 x 200 fixed-end run); it needs the column out of dictionary encoding
+        encoding = dict(use_byte_stream_split=split, use_dictionary=[
+            c for c in table.column_names if c not in split]) if split else {}
         meta = dict(table.schema.metadata or {})
         meta[METADATA_KEY] = json.dumps(self.metadata()).encode()
         table = table.replace_schema_metadata(meta)
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
         try:
             with os.fdopen(fd, "wb") as f:
-                pq.write_table(table, f, compression="zstd")
+                pq.write_table(table, f, compression="zstd", **encoding)
                 f.flush()
                 os.fsync(f.fileno())  # the bytes are on disk before the name points at them
             os.replace(tmp, path)
@@ -144,6 +161,9 @@ def read_result(path: str | os.PathLike) -> Result:
         for col in _INTEGER_COLUMNS:
             if col in part:
                 part[col] = part[col].astype("int64")
+        for col in _FLOAT32_COLUMNS:
+            if col in part:
+                part[col] = part[col].astype("float32")
         tables[name] = part.reset_index(drop=True)
     return Result(
         protocol=protocol_from_dict(meta["protocol"]),

@@ -30,13 +30,16 @@ ProgressFn = Callable[[float], None]
 
 def simulate(protocol: PassiveStretch | FixedEnd, params: Params | None = None,
              desmin: Desmin | None = None, seed: int = 0, integrator: str = "default",
-             progress: ProgressFn | bool | None = None, **integrator_options) -> Result:
+             progress: ProgressFn | bool | None = None, record_positions: bool = False,
+             **integrator_options) -> Result:
     """Simulate ``protocol`` on a fiber built from ``params`` with ``desmin`` links.
 
     ``seed`` determines everything random (lambda variation, link placement): the same
     inputs give bit-identical results. The lambda variation and the link placement use
     independent streams, so fibers of one seed are identical across desmin conditions.
     ``progress`` is a callback receiving the completed fraction, or True for a bar.
+    ``record_positions`` stores every node's position at the stagger samples (the Result's
+    ``positions`` and ``cross_section`` tables, for :mod:`fiber.animation`); off, both are empty.
     """
     params = params or Params()
     desmin = desmin or Desmin()
@@ -60,7 +63,7 @@ def simulate(protocol: PassiveStretch | FixedEnd, params: Params | None = None,
     mesh, init = build(params, mask, protocol.sl_start_um, fiber_rng, lattice)
     solver = make_integrator(integrator, mesh, **integrator_options)
     plan = phases(protocol, N, float(init.sl.mean()))
-    recorder = _Recorder(mesh, lattice, params, trace_row)
+    recorder = _Recorder(mesh, lattice, params, trace_row, record_positions)
     bar = _progress(progress, sum(p.duration_s for p in plan))
 
     wall0 = time.perf_counter()
@@ -129,7 +132,8 @@ def _progress(progress, total_s: float):
 class _Recorder:
     """Collects the observables at sample times into tidy rows."""
 
-    def __init__(self, mesh, lattice, params: Params, trace_row: int):
+    def __init__(self, mesh, lattice, params: Params, trace_row: int,
+                 record_positions: bool = False):
         self.mesh = mesh
         self.lattice = lattice
         d = params.derived()
@@ -139,6 +143,7 @@ class _Recorder:
         self.rows: list[dict] = []
         self.stagger_rows: list[pd.DataFrame] = []
         self.trace_rows: list[pd.DataFrame] = []
+        self.position_rows: list[tuple] | None = [] if record_positions else None
         self.snapshots: dict[str, np.ndarray] = {}
         self.activation_start: float | None = None
 
@@ -162,6 +167,10 @@ class _Recorder:
         self.rows.append(row)
         if stagger:
             self.stagger_rows.append((t, phase, row["t_activation_s"], sl, per_zdisk))
+            if self.position_rows is not None:
+                # float32: ~6e-5 um steps at 600 um, far below any SL change drawn
+                self.position_rows.append((t, phase, row["t_activation_s"],
+                                           obs.grid(x, mesh).astype(np.float32)))
         if trace:
             self.trace(t, x)
 
@@ -223,4 +232,26 @@ class _Recorder:
             sarcomere=np.tile(np.arange(1, N + 1), n_tr),
             sl_um=np.concatenate([s[2] for s in self.trace_rows]) if n_tr else np.zeros(0)))
         return dict(time_series=pd.DataFrame(self.rows), stagger=stagger, sl_trace=trace,
-                    sarcomeres=sarcomeres, myofibrils=myofibrils)
+                    sarcomeres=sarcomeres, myofibrils=myofibrils, **self.position_tables())
+
+    def position_tables(self) -> dict[str, pd.DataFrame]:
+        """Node positions per (sample, row, Z-disk) and each row's place in the cross-section;
+        two empty tables unless positions are recorded (the file is then as without them)."""
+        if self.position_rows is None:
+            return dict(positions=pd.DataFrame(), cross_section=pd.DataFrame())
+        lattice, samples = self.lattice, self.position_rows
+        nrow, n_z = lattice.nrow, self.mesh.n_elem + 1
+        per_sample = nrow * n_z
+        positions = pd.DataFrame(dict(
+            t_s=np.repeat([s[0] for s in samples], per_sample),
+            phase=np.repeat([s[1] for s in samples], per_sample),
+            t_activation_s=np.repeat([s[2] for s in samples], per_sample),
+            row=np.tile(np.repeat(np.arange(nrow), n_z), len(samples)),
+            zdisk=np.tile(np.arange(n_z), nrow * len(samples)),
+            x_um=np.concatenate([s[3].ravel() for s in samples])))
+        myofibril = np.full(nrow, -1)
+        myofibril[lattice.myofibril_rows] = np.arange(1, lattice.n_myofibrils + 1)
+        cross_section = pd.DataFrame(dict(
+            row=np.arange(nrow), kind=np.where(myofibril > 0, "myofibril", "ecm"),
+            myofibril=myofibril, y_um=lattice.y_um, z_um=lattice.z_um))
+        return dict(positions=positions, cross_section=cross_section)

@@ -42,6 +42,7 @@ class RunSpec(BaseModel):
     params: dict[str, Any] = Field(default_factory=dict, description="Params overrides")
     integrator: str = "default"
     labels: dict[str, LabelValue] = Field(default_factory=dict, description="study labels (not simulated)")
+    record_positions: bool = Field(False, description="store node positions (fiber.animation)")
 
     @field_validator("protocol")
     @classmethod
@@ -58,7 +59,8 @@ class RunSpec(BaseModel):
     def create(cls, protocol: dict[str, Any] | PassiveStretch | FixedEnd,
                desmin: str | float | Desmin = "wt", placement: str = "random", seed: int = 0,
                params: dict[str, Any] | Params | None = None, integrator: str = "default",
-               labels: dict[str, LabelValue] | None = None, minimal: bool = True) -> RunSpec:
+               labels: dict[str, LabelValue] | None = None, minimal: bool = True,
+               record_positions: bool = False) -> RunSpec:
         """Build a spec, raising :class:`~fiber.ParameterError` naming the bad field.
 
         ``desmin`` is ``"wt"``, ``"null"``, a fraction or a :class:`~fiber.Desmin`. With
@@ -82,7 +84,8 @@ class RunSpec(BaseModel):
         try:
             return cls(protocol=protocol, desmin_fraction=desmin.fraction,
                        placement=desmin.placement, seed=seed, params=params,
-                       integrator=integrator, labels=dict(labels or {}))
+                       integrator=integrator, labels=dict(labels or {}),
+                       record_positions=record_positions)
         except ValidationError as exc:
             raise ParameterError.from_pydantic(exc, "run") from None
 
@@ -94,8 +97,13 @@ class RunSpec(BaseModel):
             raise ParameterError.from_pydantic(exc, "run") from None
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain builtin values only (what a Snakemake job's ``params`` may hold)."""
-        return _plain(self.model_dump())
+        """Plain builtin values only (what a Snakemake job's ``params`` may hold).
+
+        ``record_positions`` appears only when True: the workflow compares these dicts to
+        decide reruns, and specs from before the field must still match.
+        """
+        exclude = None if self.record_positions else {"record_positions"}
+        return _plain(self.model_dump(exclude=exclude))
 
     def protocol_obj(self) -> PassiveStretch | FixedEnd:
         return protocol_from_dict(self.protocol)
@@ -123,7 +131,8 @@ def run_one(spec: RunSpec | dict[str, Any], progress: bool = False) -> Result:
     if isinstance(spec, dict):
         spec = RunSpec.from_dict(spec)
     return simulate(spec.protocol_obj(), spec.params_obj(), spec.desmin_obj(), seed=spec.seed,
-                    integrator=spec.integrator, progress=progress or None)
+                    integrator=spec.integrator, progress=progress or None,
+                    record_positions=spec.record_positions)
 
 
 def _run_reduced(spec: RunSpec) -> dict:
