@@ -42,7 +42,10 @@ def test_study_registers_every_fiber_condition_and_seed():
     assert planar.desmin_fraction == pytest.approx(2 / 5)
     passive = runs["results/scale/runs/planar/4x20/passive/null/seed1.parquet"]
     assert passive.protocol["kind"] == "passive" and passive.desmin_fraction == 0.0
-    assert study.section_runs()[0].endswith("hexagonal/7x20/fixed-end/wt/seed1.parquet")
+    wt1, null1 = study.section_runs()
+    assert wt1.endswith("hexagonal/7x20/fixed-end/wt/seed1.parquet")
+    # the map's and the animation's runs keep their node positions, no other run does
+    assert {p for p, s in runs.items() if s.record_positions} == {wt1, null1}
     assert study.paths(large=True) == []
 
 
@@ -163,6 +166,9 @@ def test_scale_smoke_workflow(tmp_path):
     assert sorted(zip(fibers.geometry, fibers.n_myofibrils)) == [("hexagonal", 7), ("planar", 2), ("planar", 4)]
     for fig in ("scale_size", "scale_attenuation", "scale_section"):
         assert (repo / f"results/scale/figures/{fig}.png").stat().st_size > 10_000
+    from PIL import Image
+    with Image.open(repo / "results/scale/figures/scale_animation.gif") as gif:
+        assert gif.n_frames > 5
     assert not (repo / "results/validation.md").exists()
     # nothing left to do, and an edit of the report reruns the page, no simulation
     report = repo / "src/fiber/scale/report.py"

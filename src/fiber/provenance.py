@@ -53,12 +53,13 @@ POSTPROCESSING: dict[str, tuple[str, ...]] = {
     # the scale study's tables, verdicts and page (its runs are plain simulations)
     "scale": ("scale/__init__.py", "scale/study.py", "scale/analysis.py", "scale/report.py",
               "aggregate.py", "sensitivity.py", "figures.py"),
+    "scale_animation": ("animation.py",),
 }
 # Never imported by the workflow's jobs. The CLI and the calibration study are not used by the
 # workflow at all; the design is read when Snakemake builds the DAG, and what it decides for a
 # job (its RunSpecs) is that job's params, which the params trigger already compares (the
 # global study's jobs use its helpers, so the "global" fingerprint includes it).
-NOT_IN_WORKFLOW = ("cli.py", "calibration.py", "design.py", "animation.py")
+NOT_IN_WORKFLOW = ("cli.py", "calibration.py", "design.py")
 PARTS = ("simulation", *POSTPROCESSING)
 
 

@@ -193,6 +193,7 @@ def scale_report_input():
     section = SCALE.section_runs()
     if section:
         out["section_wt"], out["section_null"] = section
+        out["animation"] = f"{SCALE_DIR}/figures/scale_animation.gif"
     if "scale_large" in TARGETS:
         out["large"] = f"{SCALE_DIR}/tables/scale_large.parquet"
     return out

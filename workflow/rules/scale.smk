@@ -97,3 +97,19 @@ rule scale_report:
         seeds=len(SCALE.seeds),
     script:
         "../scripts/scale_report.py"
+
+
+# Z-disks of the largest bundle through its fixed-end run, wild type beside null
+rule scale_animation:
+    input:
+        SCALE.section_runs() or [],
+    output:
+        f"{SCALE_DIR}/figures/scale_animation.gif",
+    log:
+        f"{LOGS_DIR}/scale_animation.log",
+    conda:
+        "../envs/fiber.yaml"
+    params:
+        code=fiber.provenance.source_fingerprint("scale_animation"),
+    script:
+        "../scripts/scale_animation.py"

@@ -33,6 +33,8 @@ if "section_wt" in inp.keys():
 large = pd.read_parquet(inp.large) if "large" in inp.keys() else None
 root = Path(out.page).parent
 figures = {name: Path(out[f"{name}_png"]).relative_to(root).as_posix() for name in figures}
+if "animation" in inp.keys():
+    figures["scale_animation"] = Path(inp.animation).relative_to(root).as_posix()
 page = report.to_markdown(fibers, atts, verdicts, figures, large=large, seeds=snakemake.params.seeds)
 tmp = Path(out.page).with_suffix(".tmp")
 tmp.write_text(page)

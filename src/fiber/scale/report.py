@@ -32,8 +32,12 @@ def _count_axis(ax, counts) -> None:
     """Log axis of myofibril counts labelled with the counts themselves."""
     from matplotlib.ticker import NullFormatter, NullLocator
     ax.set_xscale("log")
-    ax.set_xticks(sorted(set(int(c) for c in counts)))
-    ax.set_xticklabels([str(int(c)) for c in sorted(set(int(c) for c in counts))])
+    ticks = []
+    for c in sorted(set(int(c) for c in counts)):
+        if not ticks or c / ticks[-1] > 1.2:  # 19 and 20 would print on top of each other
+            ticks.append(c)
+    ax.set_xticks(ticks)
+    ax.set_xticklabels([str(c) for c in ticks])
     ax.xaxis.set_minor_locator(NullLocator())
     ax.xaxis.set_minor_formatter(NullFormatter())
 

@@ -122,8 +122,11 @@ class ScaleStudy:
         fraction = (condition.fraction if condition.fraction is not None
                     else lattice_of(params).ecm_pair_fraction)
         protocol = self.passive if condition.protocol == "passive" else self.fixed_end
+        # the cross-section map's runs also keep their node positions, for the animation
+        animated = self.path(fiber, condition, seed) in (self.section_runs() or ())
         return RunSpec.create(protocol=protocol, desmin=str(fraction), placement=condition.placement,
-                              seed=seed, params=params, integrator=self.integrator)
+                              seed=seed, params=params, integrator=self.integrator,
+                              record_positions=animated)
 
     def batches(self, large: bool = False) -> dict[str, list[tuple[str, RunSpec]]]:
         """Batch key ``fiber/protocol/condition`` -> its runs (path, spec), one per seed."""
@@ -143,7 +146,7 @@ class ScaleStudy:
 
     def section_runs(self) -> tuple[str, str] | None:
         """Fixed-end wild type and null of the largest bundle, first seed (the cross-section
-        map), or None without a hexagonal fiber."""
+        map and the animation, recorded with node positions), or None without a bundle."""
         bundles = [f for f in self.fibers if f.geometry == "hexagonal"]
         if not bundles:
             return None
