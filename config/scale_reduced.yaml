@@ -1,11 +1,11 @@
-# The scale study reduced to what a 2-core machine runs in about an hour: fibers up to 20
-# planar and 61 hexagonal myofibrils, 3 seeds. Planar 4 / hexagonal 7 and planar 10 /
-# hexagonal 61 are the pairs at equal distance of the centre from the ECM (2 and 5).
+# The scale study at 3 seeds instead of 10: every fiber of config/scale.yaml, plus planar 4 and
+# hexagonal 7, the pair whose centres are 2 myofibrils from the ECM (planar 10 and hexagonal
+# 61 are the pair at 5). About 45 minutes on 2 cores (docs/pipeline.md).
 #   snakemake -j2 --configfile config/scale.yaml config/scale_reduced.yaml
 scale_study:
   enabled: true
-  planar: [4, 10, 20]
-  hexagonal: [7, 19, 61]
+  planar: [4, 10, 20, 40]
+  hexagonal: [7, 19, 61, 127]
   n_sarcomeres: 200
   seeds: 3
   fractions: [0.01, 0.1, 0.5]
