@@ -8,7 +8,8 @@ A case is ``geometry:MYOFIBRILSxSARCOMERES:SOLVER`` (solver ``auto``, ``banded``
 ``pcg``). Each (case, desmin) runs the default fixed-end protocol (2.2 -> 3.0 um, 2.5 s
 activation, seed 1) in a subprocess of its own, after a warm-up on a tiny fiber so that no
 compilation is timed, and reports: unknowns (nodes), rows of the cross-section, steps,
-Newton and PCG iterations, wall time, time per step, the peak resident memory of the process
+Newton and PCG iterations, wall time, CPU time of the process (the fairer figure on a
+shared machine), time per step, the peak resident memory of the process
 and the memory :mod:`fiber.memory` estimated. One JSON line per run on stdout (and in
 ``--out``), so a long sweep can be followed and resumed.
 """
@@ -46,10 +47,11 @@ def _one(case: str, desmin: str) -> dict:
         made.append(self)
 
     implicit.ImplicitIntegrator.__init__ = record
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     r = fiber.simulate(fiber.FixedEnd(), params, fiber.Desmin.parse(desmin), seed=1,
                        linear_solver=solver, progress=sys.stderr.isatty())
     wall = time.perf_counter() - t0
+    cpu = time.process_time() - c0
     lat = lattice_of(params)
     s = r.summary
     return dict(
@@ -57,7 +59,7 @@ def _one(case: str, desmin: str) -> dict:
         nrow=lat.nrow, unknowns=lat.nrow * (N + 1), solver=made[0].linear_solver,
         steps=s["n_steps"], rejected=s["n_rejected"],
         newton=sum(m.n_iterations for m in made), pcg=sum(m.n_linear_iterations for m in made),
-        wall_s=round(wall, 3), ms_per_step=round(1e3 * wall / max(1, s["n_steps"]), 3),
+        wall_s=round(wall, 3), cpu_s=round(cpu, 3), ms_per_step=round(1e3 * wall / max(1, s["n_steps"]), 3),
         peak_rss_mb=round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
         estimate_mb=round(estimate_bytes(params, "default", solver, lat) / 2**20, 1),
         fixed_end_stress_kPa=s["fixed_end_stress_kPa"],

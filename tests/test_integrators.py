@@ -75,15 +75,21 @@ def _tiny_state(params=TINY, mean_sl_um=2.6):
 def _newton_once(mesh, x, x_hist, grips, lce_hist, lce, p_act_nN, solver="banded"):
     from fiber.solvers.implicit import _newton
     n = x.size
-    if solver == "pcg":
-        lin = (np.zeros((n, 2)), np.zeros(mesh.links.a.size), np.zeros((6, n)), True, 1e-10, 500)
+    from fiber.linalg import multigrid
+    if solver in ("pcg", "mg"):
+        levels = (multigrid.build(mesh.nrow, mesh.n_elem + 1, mesh.links.a, mesh.links.b,
+                                  coarsest_rows=1)
+                  if solver == "mg" else multigrid.empty())
+        lin = (np.zeros((n, 2)), np.zeros(mesh.links.a.size), np.zeros((6, n)), True, 1e-10, 500,
+               levels)
     else:
-        lin = (np.zeros((n, mesh.nrow + 1)), np.zeros(0), np.zeros((0, 0)), False, 0.0, 0)
+        lin = (np.zeros((n, mesh.nrow + 1)), np.zeros(0), np.zeros((0, 0)), False, 0.0, 0,
+               multigrid.empty())
     return _newton(x, x_hist, grips, grips, lce_hist, lce, 1e-3, p_act_nN, mesh, np.zeros(n),
                    lin, 1e-8, 12, np.zeros(4, np.int64))
 
 
-@pytest.mark.parametrize("solver", ["banded", "pcg"])
+@pytest.mark.parametrize("solver", ["banded", "pcg", "mg"])
 def test_newton_does_not_count_a_nan_update_as_converged(solver):
     """One NaN in the history: the residual is NaN while A/h + K stays SPD. The solve spreads
     the NaN to every update and max(0, NaN) = 0 would pass the convergence test."""

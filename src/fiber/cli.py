@@ -59,7 +59,7 @@ def _parser() -> argparse.ArgumentParser:
                      help="override a protocol field, e.g. sl_activation_um=2.6; repeatable")
     run.add_argument("--integrator", default="default", help="default | paper")
     run.add_argument("--linear-solver", help="default integrator's linear solve: auto (by size, "
-                     "default) | banded | pcg")
+                     "default) | banded | pcg | mg")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     summ = sub.add_parser("summary", help="print a result's summary as one JSON object")

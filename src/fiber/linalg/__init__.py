@@ -5,6 +5,9 @@
 - :mod:`.sparse`: only the couplings the mesh has (each node's diagonal, its longitudinal
   neighbour and the desmin links), solved by conjugate gradients preconditioned with one
   tridiagonal solve per row; cost ``O(n)`` per iteration, for fibers of many rows.
+- :mod:`.multigrid`: the same storage and CG, preconditioned by a V-cycle that coarsens
+  across the rows (aggregates of neighbouring rows, row solves as smoother); iterations
+  nearly independent of the cross-section, for large ones.
 
 :func:`choose` picks one by size (docs/model.md N-7).
 """
@@ -13,8 +16,8 @@ from __future__ import annotations
 
 from typing import Literal
 
-LinearSolver = Literal["auto", "banded", "pcg"]
-LINEAR_SOLVERS = ("auto", "banded", "pcg")
+LinearSolver = Literal["auto", "banded", "pcg", "mg"]
+LINEAR_SOLVERS = ("auto", "banded", "pcg", "mg")
 
 # Rows of the cross-section up to which the band wins (benchmarks/linear_solvers.py, N-7).
 BANDED_MAX_ROWS = 24

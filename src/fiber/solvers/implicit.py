@@ -29,6 +29,7 @@ from ..linalg import choose
 from ..linalg.banded import cholesky, solve
 from ..linalg.sparse import NOT_SPD as PCG_NOT_SPD
 from ..linalg.sparse import pcg
+from ..linalg import multigrid
 from .base import MAX_LENGTH_UM, MIN_LENGTH_UM, Integrator
 
 MIN_STEP_S = 1e-12  # a step this small after rejections means the state cannot be continued
@@ -63,14 +64,18 @@ def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, li
     """
     worst = 0
     for it in range(1, max_iter + 1):
-        ab, lk, work, sparse, rtol, max_cg = lin
+        ab, lk, work, sparse, rtol, max_cg, levels = lin
         assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab, lk,
                           sparse)
         bad = first_non_finite(res)
         if bad >= 0:
             return -it, bad, BAD_FORCE
         if sparse:
-            cg = pcg(ab, lk, mesh.links.a, mesh.links.b, mesh.nrow, res, work, rtol, max_cg)
+            if levels.nrows.shape[0]:
+                cg = multigrid.mgpcg(ab, lk, mesh.links.a, mesh.links.b, mesh.nrow, res, work,
+                                     rtol, max_cg, levels)
+            else:
+                cg = pcg(ab, lk, mesh.links.a, mesh.links.b, mesh.nrow, res, work, rtol, max_cg)
             if cg < 0:
                 node = max(0, int(work[5, 0]))
                 return -it, node, NOT_SPD if cg == PCG_NOT_SPD else NO_PCG
@@ -303,8 +308,9 @@ class ImplicitIntegrator(Integrator):
     The whole step loop between two sample times runs compiled (:func:`_advance`).
 
     ``linear_solver`` is the solve of each Newton iteration (:mod:`fiber.linalg`): ``banded``
-    Cholesky, ``pcg`` (to a relative residual ``pcg_rtol``), or ``auto`` by the number of rows
-    (docs/model.md N-7).
+    Cholesky, ``pcg`` (row-block preconditioned CG to a relative residual ``pcg_rtol``), ``mg``
+    (CG preconditioned by a multigrid V-cycle across the rows, same tolerance), or ``auto``
+    by the number of rows (docs/model.md N-7).
     """
 
     name = "default"
@@ -323,12 +329,15 @@ class ImplicitIntegrator(Integrator):
         n = mesh.nrow * (mesh.n_elem + 1)
         n_ce = int((mesh.ce_row >= 0).sum()) * mesh.n_elem
         self._res = np.zeros(n)
-        if self.linear_solver == "pcg":
+        if self.linear_solver in ("pcg", "mg"):
+            levels = (multigrid.build(mesh.nrow, mesh.n_elem + 1, mesh.links.a, mesh.links.b,
+                                      mesh.links.k)
+                      if self.linear_solver == "mg" else multigrid.empty())
             self._lin = (np.zeros((n, 2)), np.zeros(mesh.links.a.size), np.zeros((6, n)), True,
-                         float(pcg_rtol), int(pcg_max_iter))
+                         float(pcg_rtol), int(pcg_max_iter), levels)
         else:
             self._lin = (np.zeros((n, mesh.nrow + 1)), np.zeros(0), np.zeros((0, 0)), False,
-                         0.0, 0)
+                         0.0, 0, multigrid.empty())
         self._ht = np.zeros(3)
         self._hx = np.zeros((3, n))
         self._hl = np.zeros((3, n_ce))

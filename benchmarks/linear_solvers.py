@@ -1,0 +1,210 @@
+"""The linear solves of a Newton iteration on real matrices of a run, per size and method.
+
+    python benchmarks/linear_solvers.py dump hexagonal:61x200 planar:100x1000 --dir DIR
+    python benchmarks/linear_solvers.py bench DIR/*.npz [--methods pcg mg superlu pyamg]
+
+``dump`` runs the default fixed-end protocol (wild type, seed 1) with the ``mg`` solve and
+stores the Newton matrix ``A/h + K`` and residual of the state at the end of the passive
+stretch and 0.01, 0.1 and 1 s into the activation, in the sparse storage of
+:mod:`fiber.linalg.sparse` (``ab``, ``lk``, ``la``, ``lb``, ``nrow``, ``rhs``). ``bench``
+solves each to the integrator's default relative residual 1e-6 and prints one JSON line per
+(matrix, method): iterations, setup and solve seconds (best of ``--reps``), the method's
+memory (MB: its arrays, or the factor / hierarchy of a library reference) and the achieved
+relative residual. Times are CPU seconds of this process (the machine may be shared).
+Methods:
+
+- ``pcg``: CG with the row-block (tridiagonal) preconditioner, :func:`fiber.linalg.sparse.pcg`;
+- ``mg``: CG with the V-cycle across the rows, :func:`fiber.linalg.multigrid.mgpcg`
+  (``mg2``: two smoothing sweeps; ``mgw9``: damping 0.9);
+- ``superlu``: scipy's sparse LU (COLAMD), a direct solve, up to ``--direct-max`` unknowns;
+- ``pyamg``: pyamg smoothed aggregation as CG preconditioner (if pyamg is importable; it is
+  not a dependency: run with a Python that has it), up to ``--amg-max`` unknowns.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
+import numpy as np
+
+
+def dump(case: str, out: Path, solver: str = "mg") -> list[Path]:
+    import fiber
+    from fiber.kernels import activation, assemble_implicit
+    from fiber.mesh import build, lattice_of
+    from fiber.protocols import phases
+    from fiber.solvers import make_integrator
+
+    geometry, size = case.split(":")
+    R, N = (int(v) for v in size.split("x"))
+    p = fiber.Params(geometry=geometry, n_myofibrils=R, n_sarcomeres=N)
+    lat = lattice_of(p)
+    mask = fiber.Desmin().mask_for(lat.pair_distance, N, 200.0, np.random.default_rng(0))
+    mesh, init = build(p, mask, 2.2, np.random.default_rng(1), lat)
+    n = mesh.nrow * (N + 1)
+    plan = phases(fiber.FixedEnd(), N, float(init.sl.mean()))
+    s = make_integrator("default", mesh, linear_solver=solver)
+    x = init.x.T.ravel().copy()
+    lce = np.tile(init.sl, lat.n_myofibrils)
+    grips = init.grips.copy()
+    t = 0.0
+    files = []
+
+    def save(tag, t_act):
+        ab, lk, res = np.zeros((n, 2)), np.zeros(mesh.links.a.size), np.zeros(n)
+        h = s.h
+        pa = 0.0 if t_act is None else activation(s.t + h - t_act, mesh.p0, mesh.tau_act)
+        g = s.grips_at(s.t)
+        assemble_implicit(s.x.copy(), s.x.copy(), g, g, s.lce.copy(), s.lce.copy(), h, pa, mesh,
+                          res, ab, lk, True)
+        f = out / f"{geometry}{R}x{N}_{tag}.npz"
+        np.savez(f, ab=ab, lk=lk, la=mesh.links.a, lb=mesh.links.b, k=mesh.links.k,
+                 nrow=mesh.nrow, rhs=res, h=h)
+        files.append(f)
+        print(f, "n", n, "h", h, file=sys.stderr, flush=True)
+
+    for phase in plan:
+        t_act = t if phase.active else None
+        s.start_phase(t, x, lce, grips, phase.grip_velocity_um_per_s, t_act)
+        if phase.active:
+            for tt in (0.01, 0.1, 1.0):
+                s.advance_past(t + tt)
+                save(f"active{tt}", t_act)
+            break
+        s.advance_to(t + phase.duration_s)
+        save("passive_end", None)
+        t, x, lce, grips = s.t, s.x, s.lce, s.grips_at(s.t)
+    return files
+
+
+def _csr(z):
+    import scipy.sparse as sp
+    ab, lk, la, lb, nrow = z["ab"], z["lk"], z["la"], z["lb"], int(z["nrow"])
+    n = ab.shape[0]
+    i = np.arange(n - nrow)
+    up = sp.coo_matrix((np.concatenate([ab[:-nrow, 1], lk]),
+                        (np.concatenate([i, la]), np.concatenate([i + nrow, lb]))), shape=(n, n))
+    return (sp.diags(ab[:, 0]) + up + up.T).tocsr()
+
+
+def _best(fn, reps):
+    best, out = np.inf, None
+    for _ in range(reps):
+        t = time.process_time()
+        out = fn()
+        best = min(best, time.process_time() - t)
+    return best, out
+
+
+def bench(path: Path, methods, reps: int, direct_max: int, amg_max: int):
+    from fiber.linalg import multigrid, sparse
+
+    z = np.load(path)
+    ab, lk, la, lb, nrow, b = z["ab"], z["lk"], z["la"], z["lb"], int(z["nrow"]), z["rhs"]
+    n = ab.shape[0]
+    bn = np.linalg.norm(b)
+    M = None
+    base = dict(matrix=path.stem, unknowns=n, nrow=nrow, links=int(la.size))
+
+    def resid(x):
+        y = np.zeros(n)
+        sparse.matvec(ab, lk, la, lb, nrow, x, y)
+        return float(np.linalg.norm(y - b) / bn)
+
+    for m in methods:
+        row = dict(base, method=m)
+        work = np.zeros((6, n))
+        if m == "pcg":
+            def run():
+                x = b.copy()
+                return x, sparse.pcg(ab, lk, la, lb, nrow, x, work, 1e-6, 5000)
+            run()
+            t_setup, _ = _best(lambda: sparse.factor_rows(ab, nrow, work[0], work[1]), reps)
+            t_all, (x, it) = _best(run, reps)
+            row.update(iterations=it, setup_s=t_setup, solve_s=t_all - t_setup,
+                       memory_mb=work.nbytes / 2**20)
+        elif m.startswith("mg"):
+            opts = dict(mg=dict(), mg2=dict(sweeps=2), mgw9=dict(omega=0.9), mgw6=dict(omega=0.6),
+                        mgc4=dict(coarsest_rows=4), mgc24=dict(coarsest_rows=24))[m]
+            t_build, H = _best(lambda: multigrid.build(nrow, n // nrow, la, lb, z["k"], **opts), 1)
+
+            def run():
+                x = b.copy()
+                return x, multigrid.mgpcg(ab, lk, la, lb, nrow, x, work, 1e-6, 5000, H)
+            run()
+            t_setup, _ = _best(lambda: multigrid.setup(ab, lk, H), reps)
+            t_all, (x, it) = _best(run, reps)
+            mem = work.nbytes + sum(a.nbytes for a in H)
+            row.update(iterations=it, setup_s=t_setup, solve_s=t_all - t_setup, build_s=t_build,
+                       levels=[int(v) for v in H.nrows], memory_mb=mem / 2**20)
+        elif m == "superlu":
+            if n > direct_max:
+                continue
+            import scipy.sparse.linalg as spla
+            M = _csr(z) if M is None else M
+            t_setup, lu = _best(lambda: spla.splu(M.tocsc()), 1)
+            t_solve, x = _best(lambda: lu.solve(b), reps)
+            row.update(iterations=0, setup_s=t_setup, solve_s=t_solve,
+                       memory_mb=(lu.L.nnz + lu.U.nnz) * 12 / 2**20)
+        elif m == "pyamg":
+            if n > amg_max:
+                continue
+            try:
+                import pyamg
+            except ImportError:
+                continue
+            M = _csr(z) if M is None else M
+            t_setup, ml = _best(lambda: pyamg.smoothed_aggregation_solver(M), 1)
+            its = []
+
+            def run():
+                its.clear()
+                return ml.solve(b, tol=1e-6, accel="cg", maxiter=1000, residuals=its)
+            t_solve, x = _best(run, reps)
+            mem = sum(lv.A.nnz * 12 + (lv.P.nnz * 12 if hasattr(lv, "P") else 0)
+                      for lv in ml.levels)
+            row.update(iterations=len(its) - 1, setup_s=t_setup, solve_s=t_solve,
+                       memory_mb=mem / 2**20)
+        else:
+            raise SystemExit(f"unknown method {m}")
+        row["relative_residual"] = resid(x)
+        for k in ("setup_s", "solve_s", "build_s"):
+            if k in row:
+                row[k] = round(row[k], 5)
+        row["memory_mb"] = round(row["memory_mb"], 2)
+        print(json.dumps(row), flush=True)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    d = sub.add_parser("dump")
+    d.add_argument("cases", nargs="+", help="geometry:MYOFIBRILSxSARCOMERES")
+    d.add_argument("--dir", default="matrices")
+    d.add_argument("--solver", default="mg")
+    bn = sub.add_parser("bench")
+    bn.add_argument("files", nargs="+")
+    bn.add_argument("--methods", nargs="+", default=["pcg", "mg", "mg2", "superlu", "pyamg"])
+    bn.add_argument("--reps", type=int, default=3)
+    bn.add_argument("--direct-max", type=int, default=200_000)
+    bn.add_argument("--amg-max", type=int, default=2_000_000)
+    args = ap.parse_args()
+    if args.cmd == "dump":
+        out = Path(args.dir)
+        out.mkdir(parents=True, exist_ok=True)
+        for c in args.cases:
+            dump(c, out, args.solver)
+    else:
+        for f in args.files:
+            bench(Path(f), args.methods, args.reps, args.direct_max, args.amg_max)
+
+
+if __name__ == "__main__":
+    main()
