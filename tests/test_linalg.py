@@ -178,6 +178,7 @@ def test_mg_is_a_linear_solver_name():
     assert choose("mg", 100) == "mg"
     assert choose("pcg", 100) == "pcg"
     assert choose("auto", 10) == "banded"
+    assert choose("auto", 100) == "mg"
 
 
 @pytest.mark.parametrize("desmin", ["wt", "0.3"])

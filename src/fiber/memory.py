@@ -27,8 +27,8 @@ def estimate_bytes(params: Params, integrator: str = "default", linear_solver: s
     n_links = lattice.n_pairs * (N - 1)
     solver = "banded" if integrator == "paper" else choose(linear_solver, nrow)
     matrix = n * (nrow + 1) if solver == "banded" else n * 8 + n_links
-    if solver == "mg":  # the levels (a geometric series of at most 1.5 n nodes, links)
-        matrix += int(1.5 * 7 * n) + 4 * 2 * n_links
+    if solver == "mg":  # the levels: at most 1.5 n nodes of 7 words, links of 5 words
+        matrix += int(1.5 * 7 * n) + int(1.5 * 5 * n_links) + 49 * (N + 1)
     state = 12 * n + 8 * R * N          # history, predictor, residual, velocity; CE lengths
     mesh = 3 * nrow * N + 5 * n_links   # p, lambda, linear rest length; links
     tables = 12 * R * N                 # per-sarcomere snapshots and the result's tables

@@ -6,8 +6,10 @@
   neighbour and the desmin links), solved by conjugate gradients preconditioned with one
   tridiagonal solve per row; cost ``O(n)`` per iteration, for fibers of many rows.
 - :mod:`.multigrid`: the same storage and CG, preconditioned by a V-cycle that coarsens
-  across the rows (aggregates of neighbouring rows, row solves as smoother); iterations
-  nearly independent of the cross-section, for large ones.
+  across the rows (aggregates of neighbouring rows, row solves as smoother); 6-16 iterations
+  whatever the cross-section, where the row blocks need up to ~ the rows across (780 on a
+  100-row sheet). As fast as ``pcg`` from 85 rows on and much faster beyond, so ``auto``
+  takes it above the band's range; ``pcg`` stays available.
 
 :func:`choose` picks one by size (docs/model.md N-7).
 """
@@ -30,5 +32,5 @@ def choose(name: str, nrow: int) -> str:
         raise ParameterError(
             f"linear_solver: unknown name {name!r}; allowed: {', '.join(LINEAR_SOLVERS)}")
     if name == "auto":
-        return "banded" if nrow <= BANDED_MAX_ROWS else "pcg"
+        return "banded" if nrow <= BANDED_MAX_ROWS else "mg"
     return name
