@@ -1,6 +1,7 @@
 """The linear solves of a Newton iteration on real matrices of a run, per size and method.
 
     python benchmarks/linear_solvers.py dump hexagonal:61x200 planar:100x1000 --dir DIR
+    python benchmarks/linear_solvers.py dump hexagonal:1000x1000 --stretched --dir DIR
     python benchmarks/linear_solvers.py bench DIR/*.npz [--methods pcg mg superlu pyamg]
 
 ``dump`` runs the default fixed-end protocol (wild type, seed 1) with the ``mg`` solve and
@@ -81,6 +82,48 @@ def dump(case: str, out: Path, solver: str = "mg") -> list[Path]:
         s.advance_to(t + phase.duration_s)
         save("passive_end", None)
         t, x, lce, grips = s.t, s.x, s.lce, s.grips_at(s.t)
+    return files
+
+
+def dump_stretched(case: str, out: Path, sl_um: float = 3.0,
+                   stagger_um: float = 0.05) -> list[Path]:
+    """Without a run: the mesh's initial state stretched affinely to mean SL ``sl_um`` (the
+    passive end's length, each node offset by a random ``stagger_um``), passive (h = 0.05 s) and 0.1 s into activation
+    (h = 0.01 s, CE lengths 10 nm short of their sarcomeres), the residual of a random
+    history (all wavelengths, so harder than a run's). For sizes where running to
+    the real states costs too long; ``*_stretched*`` in the file name."""
+    import fiber
+    from fiber.kernels import activation, assemble_implicit
+    from fiber.mesh import build, lattice_of
+
+    geometry, size = case.split(":")
+    R, N = (int(v) for v in size.split("x"))
+    p = fiber.Params(geometry=geometry, n_myofibrils=R, n_sarcomeres=N)
+    lat = lattice_of(p)
+    mask = fiber.Desmin().mask_for(lat.pair_distance, N, 200.0, np.random.default_rng(0))
+    mesh, init = build(p, mask, 2.2, np.random.default_rng(1), lat)
+    n = mesh.nrow * (N + 1)
+    scale = sl_um / float(init.sl.mean())
+    # desmin is stiff only when stretched laterally: give the nodes a random stagger
+    x = init.x.T.ravel() * scale + stagger_um * np.random.default_rng(3).normal(size=n)
+    grips = init.grips * scale
+    lengths = np.diff(x.reshape(N + 1, mesh.nrow), axis=0).T  # (nrow, N)
+    myo = np.flatnonzero(mesh.ce_row >= 0)
+    lce = lengths[myo[np.argsort(mesh.ce_row[myo])]].ravel()  # CE order: myofibril, element
+    files = []
+    for tag, h, pa, short in (("stretched_passive", 0.05, 0.0, 0.0),
+                              ("stretched_active0.1", 0.01, activation(0.1, mesh.p0, mesh.tau_act),
+                               0.01)):
+        ab, lk, res = np.zeros((n, 2)), np.zeros(mesh.links.a.size), np.zeros(n)
+        lc = lce - short
+        x_hist = x - 1e-4 * np.random.default_rng(2).normal(size=n)  # a broadband residual
+        assemble_implicit(x, x_hist, grips, grips, lc.copy(), lc.copy(), h, pa, mesh, res, ab,
+                          lk, True)
+        f = out / f"{geometry}{R}x{N}_{tag}.npz"
+        np.savez(f, ab=ab, lk=lk, la=mesh.links.a, lb=mesh.links.b, k=mesh.links.k,
+                 nrow=mesh.nrow, rhs=res, h=h)
+        files.append(f)
+        print(f, "n", n, "h", h, file=sys.stderr, flush=True)
     return files
 
 
@@ -189,6 +232,8 @@ def main() -> None:
     d.add_argument("cases", nargs="+", help="geometry:MYOFIBRILSxSARCOMERES")
     d.add_argument("--dir", default="matrices")
     d.add_argument("--solver", default="mg")
+    d.add_argument("--stretched", action="store_true",
+                   help="no run: the initial state stretched to 3 um (see dump_stretched)")
     bn = sub.add_parser("bench")
     bn.add_argument("files", nargs="+")
     bn.add_argument("--methods", nargs="+", default=["pcg", "mg", "mg2", "superlu", "pyamg"])
@@ -200,7 +245,7 @@ def main() -> None:
         out = Path(args.dir)
         out.mkdir(parents=True, exist_ok=True)
         for c in args.cases:
-            dump(c, out, args.solver)
+            dump_stretched(c, out) if args.stretched else dump(c, out, args.solver)
     else:
         for f in args.files:
             bench(Path(f), args.methods, args.reps, args.direct_max, args.amg_max)
