@@ -20,6 +20,28 @@ Methods:
 - ``superlu``: scipy's sparse LU (COLAMD), a direct solve, up to ``--direct-max`` unknowns;
 - ``pyamg``: pyamg smoothed aggregation as CG preconditioner (if pyamg is importable; it is
   not a dependency: run with a Python that has it), up to ``--amg-max`` unknowns.
+
+Measured (CPU s per solve, best of 2, on a shared 2-core machine; setup included in mg's;
+``its`` CG iterations; MB the method's own arrays; ``*`` a stretched state, see
+:func:`dump_stretched`)::
+
+    matrix (unknowns)          pcg its/s/MB    mg its/s/MB      SuperLU fact/solve s, MB  pyamg its, setup/solve s
+    hex 61x200 passive (17k)    79 0.019  0.8   13 0.0075  3.7    0.20 / 0.008,   48      11, 0.74 / 0.34
+    hex 61x200 active 1 s       21 0.0045       7 0.0041          0.20 / 0.008            44, 1.2 / 2.0
+    planar 100x1000 passive    780 1.24   4.7   16 0.081  18.9    0.41 / 0.023,  107       9, 2.2 / 0.74
+      (102k)   active 1 s       60 0.072        9 0.043           0.39 / 0.022            65, 1.8 / 4.4
+    hex 127x1000 passive       202 0.65   7.5   13 0.13   36.2    5.6 / 0.11,    831      12, 4.5 / 1.3
+      (163k)   active 1 s       60 0.26         9 0.084           5.2 / 0.11              74, 4.2 / 7.6
+    hex 1000x1000* passive     634 31.9   51     10 0.61  255      -                        -
+      (1.1M)   active 0.1 s     62 3.76         8 0.61
+
+Also tried, not kept: two smoothing sweeps (mg2: 1-3 fewer iterations, 20-40 % slower),
+damping 0.6 / 0.9 (same or worse), coarsest band of 4 or 24 rows (same or worse), an
+additive fine level (the row solve plus the coarse correction, no fine residual: 1.5-2x the
+iterations for about the same time). SuperLU's solve alone is faster than a V-cycle-CG on
+the planar sheet but its factor costs 5 s and 0.8 GB at 163k unknowns of the bundle and
+grows faster than n; pyamg's smoothed aggregation needs 44-74 iterations during activation
+(point smoothers cannot handle the stiff rows).
 """
 
 from __future__ import annotations
