@@ -1,9 +1,13 @@
 """What a run needs in memory, checked before any work: the size limit of a fiber is the machine's.
 
 The estimate counts the arrays that grow with the mesh: the integrator's history and matrix
-(band storage ``n x (nrow + 1)``, or the PCG's ``O(n)`` storage), the mesh constants and the
-per-sarcomere result tables. It is an upper bound within a few tens of percent of the measured
-peak (benchmarks/scale.py).
+(band storage ``n x (nrow + 1)``, or the ``O(n)`` storage of PCG and the multigrid levels), the
+mesh constants and the per-sarcomere result tables, plus what a run's bookkeeping was measured
+to add per node (recorded samples, pandas and pyarrow copies while the result is assembled and
+written) and the interpreter with its libraries. Calibrated on measured peaks
+(benchmarks/scale.py, fixed-end wild type): 0.64 GB at hexagonal 127 x 1000 (163k nodes),
+2.86 GB at 1000 x 1000 (1.1 M nodes), where it gives 0.84 and 3.8 GB: an upper bound for large
+fibers, the ones the check is for (below ~20k nodes the compiled code dominates: 290-460 MB).
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ from .mesh import Lattice
 from .params import Params
 
 _F8 = 8
+BASE_BYTES = 300 * 2 ** 20  # the interpreter with numba, numpy, pandas and pyarrow loaded
 
 
 def lattice_size(params: Params) -> tuple[int, int]:
@@ -43,7 +48,8 @@ def estimate_bytes(params: Params, integrator: str = "default", linear_solver: s
     state = 12 * n + 8 * R * N          # history, predictor, residual, velocity; CE lengths
     mesh = 3 * nrow * N + 5 * n_links   # p, lambda, linear rest length; links
     tables = 12 * R * N                 # per-sarcomere snapshots and the result's tables
-    return _F8 * (matrix + state + mesh + tables)
+    bookkeeping = 300 * n               # measured: ~2.4 kB per node beyond the arrays above
+    return _F8 * (matrix + state + mesh + tables + bookkeeping) + BASE_BYTES
 
 
 def available_bytes() -> int:
