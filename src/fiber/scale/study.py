@@ -59,6 +59,7 @@ class ScaleStudy:
 
     def __init__(self, config: Mapping[str, Any], out_dir: str = "results/scale"):
         self.out_dir = out_dir
+        self._batches: dict[bool, dict[str, list[tuple[str, RunSpec]]]] = {}
         c = config.get(KEY) or {}
         self.enabled = bool(c.get("enabled", False))
         self.base, self.passive, self.fixed_end, self.integrator = settings(config)
@@ -129,13 +130,18 @@ class ScaleStudy:
                               record_positions=animated)
 
     def batches(self, large: bool = False) -> dict[str, list[tuple[str, RunSpec]]]:
-        """Batch key ``fiber/protocol/condition`` -> its runs (path, spec), one per seed."""
+        """Batch key ``fiber/protocol/condition`` -> its runs (path, spec), one per seed.
+
+        Computed once: the workflow asks for it once per job while it builds the DAG."""
+        if large in self._batches:
+            return self._batches[large]
         fibers, seeds = (self.large, self.large_seeds) if large else (self.fibers, self.seeds)
         out: dict[str, list[tuple[str, RunSpec]]] = {}
         for fiber in fibers:
             for cond in self.conditions(large):
                 key = f"{fiber.tag}/{cond.protocol}/{cond.label}"
                 out[key] = [(self.path(fiber, cond, s), self.spec(fiber, cond, s)) for s in seeds]
+        self._batches[large] = out
         return out
 
     def runs(self, large: bool = False) -> dict[str, RunSpec]:
