@@ -58,12 +58,11 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 import numpy as np
 
 
-def dump(case: str, out: Path, solver: str = "mg") -> list[Path]:
+def _wild_type_mesh(case: str):
+    """``geometry:RxN`` -> (geometry, R, N, lattice, mesh, initial state) of a wild-type fiber
+    at 2.2 um (seed streams fixed), the mesh both dumps start from."""
     import fiber
-    from fiber.kernels import activation, assemble_implicit
     from fiber.mesh import build, lattice_of
-    from fiber.protocols import phases
-    from fiber.solvers import make_integrator
 
     geometry, size = case.split(":")
     R, N = (int(v) for v in size.split("x"))
@@ -71,6 +70,16 @@ def dump(case: str, out: Path, solver: str = "mg") -> list[Path]:
     lat = lattice_of(p)
     mask = fiber.Desmin().mask_for(lat.pair_distance, N, 200.0, np.random.default_rng(0))
     mesh, init = build(p, mask, 2.2, np.random.default_rng(1), lat)
+    return geometry, R, N, lat, mesh, init
+
+
+def dump(case: str, out: Path, solver: str = "mg") -> list[Path]:
+    import fiber
+    from fiber.kernels import activation, assemble_implicit
+    from fiber.protocols import phases
+    from fiber.solvers import make_integrator
+
+    geometry, R, N, lat, mesh, init = _wild_type_mesh(case)
     n = mesh.nrow * (N + 1)
     plan = phases(fiber.FixedEnd(), N, float(init.sl.mean()))
     s = make_integrator("default", mesh, linear_solver=solver)
@@ -114,16 +123,9 @@ def dump_stretched(case: str, out: Path, sl_um: float = 3.0,
     (h = 0.01 s, CE lengths 10 nm short of their sarcomeres), the residual of a random
     history (all wavelengths, so harder than a run's). For sizes where running to
     the real states costs too long; ``*_stretched*`` in the file name."""
-    import fiber
     from fiber.kernels import activation, assemble_implicit
-    from fiber.mesh import build, lattice_of
 
-    geometry, size = case.split(":")
-    R, N = (int(v) for v in size.split("x"))
-    p = fiber.Params(geometry=geometry, n_myofibrils=R, n_sarcomeres=N)
-    lat = lattice_of(p)
-    mask = fiber.Desmin().mask_for(lat.pair_distance, N, 200.0, np.random.default_rng(0))
-    mesh, init = build(p, mask, 2.2, np.random.default_rng(1), lat)
+    geometry, R, N, lat, mesh, init = _wild_type_mesh(case)
     n = mesh.nrow * (N + 1)
     scale = sl_um / float(init.sl.mean())
     # desmin is stiff only when stretched laterally: give the nodes a random stagger
@@ -183,28 +185,30 @@ def bench(path: Path, methods, reps: int, direct_max: int, amg_max: int):
         sparse.matvec(ab, lk, la, lb, nrow, x, y)
         return float(np.linalg.norm(y - b) / bn)
 
+    # each method's closures are timed within its own iteration, so binding the loop's
+    # variables late is what is wanted (ruff B023 below)
     for m in methods:
         row = dict(base, method=m)
         work = np.zeros((6, n))
         if m == "pcg":
             def run():
                 x = b.copy()
-                return x, sparse.pcg(ab, lk, la, lb, nrow, x, work, 1e-6, 5000)
+                return x, sparse.pcg(ab, lk, la, lb, nrow, x, work, 1e-6, 5000)  # noqa: B023
             run()
-            t_setup, _ = _best(lambda: sparse.factor_rows(ab, nrow, work[0], work[1]), reps)
+            t_setup, _ = _best(lambda: sparse.factor_rows(ab, nrow, work[0], work[1]), reps)  # noqa: B023
             t_all, (x, it) = _best(run, reps)
             row.update(iterations=it, setup_s=t_setup, solve_s=t_all - t_setup,
                        memory_mb=work.nbytes / 2**20)
         elif m.startswith("mg"):
             opts = dict(mg=dict(), mg2=dict(sweeps=2), mgw9=dict(omega=0.9), mgw6=dict(omega=0.6),
                         mgc4=dict(coarsest_rows=4), mgc24=dict(coarsest_rows=24))[m]
-            t_build, H = _best(lambda: multigrid.build(nrow, n // nrow, la, lb, z["k"], **opts), 1)
+            t_build, H = _best(lambda: multigrid.build(nrow, n // nrow, la, lb, z["k"], **opts), 1)  # noqa: B023
 
             def run():
                 x = b.copy()
-                return x, multigrid.mgpcg(ab, lk, la, lb, nrow, x, work, 1e-6, 5000, H)
+                return x, multigrid.mgpcg(ab, lk, la, lb, nrow, x, work, 1e-6, 5000, H)  # noqa: B023
             run()
-            t_setup, _ = _best(lambda: multigrid.setup(ab, lk, H), reps)
+            t_setup, _ = _best(lambda: multigrid.setup(ab, lk, H), reps)  # noqa: B023
             t_all, (x, it) = _best(run, reps)
             mem = work.nbytes + sum(a.nbytes for a in H)
             row.update(iterations=it, setup_s=t_setup, solve_s=t_all - t_setup, build_s=t_build,
@@ -214,8 +218,8 @@ def bench(path: Path, methods, reps: int, direct_max: int, amg_max: int):
                 continue
             import scipy.sparse.linalg as spla
             M = _csr(z) if M is None else M
-            t_setup, lu = _best(lambda: spla.splu(M.tocsc()), 1)
-            t_solve, x = _best(lambda: lu.solve(b), reps)
+            t_setup, lu = _best(lambda: spla.splu(M.tocsc()), 1)  # noqa: B023
+            t_solve, x = _best(lambda: lu.solve(b), reps)  # noqa: B023
             row.update(iterations=0, setup_s=t_setup, solve_s=t_solve,
                        memory_mb=(lu.L.nnz + lu.U.nnz) * 12 / 2**20)
         elif m == "pyamg":
@@ -226,12 +230,12 @@ def bench(path: Path, methods, reps: int, direct_max: int, amg_max: int):
             except ImportError:
                 continue
             M = _csr(z) if M is None else M
-            t_setup, ml = _best(lambda: pyamg.smoothed_aggregation_solver(M), 1)
+            t_setup, ml = _best(lambda: pyamg.smoothed_aggregation_solver(M), 1)  # noqa: B023
             its = []
 
             def run():
-                its.clear()
-                return ml.solve(b, tol=1e-6, accel="cg", maxiter=1000, residuals=its)
+                its.clear()  # noqa: B023
+                return ml.solve(b, tol=1e-6, accel="cg", maxiter=1000, residuals=its)  # noqa: B023
             t_solve, x = _best(run, reps)
             mem = sum(lv.A.nnz * 12 + (lv.P.nnz * 12 if hasattr(lv, "P") else 0)
                       for lv in ml.levels)
