@@ -102,15 +102,15 @@ def test_coarse_levels_are_the_galerkin_products():
     assert multigrid.setup(ab, lk, H) == -1
     assert len(H.nrows) >= 3
     M = _csr(ab, lk, la, lb, nrow).toarray()
-    for l in range(len(H.nrows) - 1):
-        nr, nc = H.nrows[l], H.nrows[l + 1]
-        rmap = H.rmap[H.roff[l]:H.roff[l + 1]]
+    for lev in range(len(H.nrows) - 1):
+        nr, nc = H.nrows[lev], H.nrows[lev + 1]
+        rmap = H.rmap[H.roff[lev]:H.roff[lev + 1]]
         assert set(rmap) == set(range(nc))
         P = np.zeros((nr * ncol, nc * ncol))
         for j in range(ncol):
             P[j * nr + np.arange(nr), j * nc + rmap] = 1.0
         M = P.T @ M @ P
-        s, e, ls, le = H.noff[l + 1], H.noff[l + 2], H.loff[l + 1], H.loff[l + 2]
+        s, e, ls, le = H.noff[lev + 1], H.noff[lev + 2], H.loff[lev + 1], H.loff[lev + 2]
         Mc = _csr(H.ab[s:e], H.lk[ls:le], H.la[ls:le], H.lb[ls:le], nc).toarray()
         assert np.allclose(Mc, M, rtol=1e-12, atol=1e-9)
 

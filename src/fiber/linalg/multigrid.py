@@ -47,12 +47,12 @@ BANDED_COARSEST_MAX = 48
 
 
 class Hierarchy(NamedTuple):
-    """Structure and storage of the levels, concatenated (level ``l``: nodes
-    ``noff[l]:noff[l+1]``, links ``loff[l]:loff[l+1]``, rows ``roff[l]:roff[l+1]``).
+    """Structure and storage of the levels, concatenated (level ``lev``: nodes
+    ``noff[lev]:noff[lev+1]``, links ``loff[lev]:loff[lev+1]``, rows ``roff[lev]:roff[lev+1]``).
 
     Level 0 is the fine matrix (copied in by :func:`setup`, its links sorted by node so that
-    a product sweeps memory in order). Link node indices are local to their level. ``rmap`` gives each row of level ``l < L-1`` its row of level ``l+1``;
-    ``lmap`` each link of level ``l < L-1`` its link of level ``l+1``, or -1 if both ends
+    a product sweeps memory in order). Link node indices are local to their level. ``rmap`` gives each row of level ``lev < L-1`` its row of level ``lev+1``;
+    ``lmap`` each link of level ``lev < L-1`` its link of level ``lev+1``, or -1 if both ends
     fall in one aggregate. ``par`` = (omega, sweeps)."""
 
     nrows: np.ndarray   # int64 (L,)
@@ -146,7 +146,9 @@ def build(nrow: int, ncol: int, la: np.ndarray, lb: np.ndarray, weight: np.ndarr
     n_tot, l_tot = int(noff[-1]), int(loff[-1])
     banded = nrows_a[-1] <= max(coarsest_rows, BANDED_COARSEST_MAX)
     last = int(nrows_a[-1]) * ncol if banded else 0
-    cat = lambda vs: np.concatenate(vs).astype(np.int64) if vs else np.zeros(0, np.int64)
+    def cat(vs):
+        return np.concatenate(vs).astype(np.int64) if vs else np.zeros(0, np.int64)
+
     return Hierarchy(
         nrows=nrows_a, noff=noff, loff=loff, roff=roff, la=cat(las), lb=cat(lbs),
         rmap=cat(rmaps), lmap=cat(lmaps), perm=perm, ab=np.zeros((n_tot, 2)), lk=np.zeros(l_tot),
@@ -264,21 +266,21 @@ def setup(ab, lk, H):
     H.ab[:n0] = ab
     for k in range(lk.shape[0]):
         H.lk[k] = lk[H.perm[k]]
-    for l in range(nl - 1):
-        nr, nc = H.nrows[l], H.nrows[l + 1]
-        f0, c0 = H.noff[l], H.noff[l + 1]
-        cab = H.ab[c0:H.noff[l + 2]]
+    for lev in range(nl - 1):
+        nr, nc = H.nrows[lev], H.nrows[lev + 1]
+        f0, c0 = H.noff[lev], H.noff[lev + 1]
+        cab = H.ab[c0:H.noff[lev + 2]]
         cab[:] = 0.0
-        clk = H.lk[H.loff[l + 1]:H.loff[l + 2]]
+        clk = H.lk[H.loff[lev + 1]:H.loff[lev + 2]]
         clk[:] = 0.0
-        rmap = H.rmap[H.roff[l]:H.roff[l + 1]]
+        rmap = H.rmap[H.roff[lev]:H.roff[lev + 1]]
         for j in range(ncol):
             for r in range(nr):
                 i = f0 + j * nr + r
                 c = j * nc + rmap[r]
                 cab[c, 0] += H.ab[i, 0]
                 cab[c, 1] += H.ab[i, 1]
-        for k in range(H.loff[l], H.loff[l + 1]):
+        for k in range(H.loff[lev], H.loff[lev + 1]):
             t = H.lmap[k]
             if t >= 0:
                 clk[t] += H.lk[k]
@@ -286,11 +288,11 @@ def setup(ab, lk, H):
                 a = H.la[k]
                 col, r = a // nr, a % nr
                 cab[col * nc + rmap[r], 0] += 2.0 * H.lk[k]
-    for l in range(nl - 1):
-        s, e = H.noff[l], H.noff[l + 1]
-        bad = _factor(H.ab[s:e], H.nrows[l], omega, H.d[s:e], H.sub[s:e])
+    for lev in range(nl - 1):
+        s, e = H.noff[lev], H.noff[lev + 1]
+        bad = _factor(H.ab[s:e], H.nrows[lev], omega, H.d[s:e], H.sub[s:e])
         if bad >= 0:
-            return bad if l == 0 else 0
+            return bad if lev == 0 else 0
     nr = H.nrows[nl - 1]
     s, e = H.noff[nl - 1], H.noff[nl]
     m = H.cb.shape[0]
@@ -315,11 +317,11 @@ def setup(ab, lk, H):
 
 
 @njit(**_JIT)
-def _vectors(H, l, r, z):
-    """(solution, right-hand side) of level l: the caller's z and r on the fine level."""
-    if l == 0:
+def _vectors(H, lev, r, z):
+    """(solution, right-hand side) of level lev: the caller's z and r on the fine level."""
+    if lev == 0:
         return z, r
-    return H.x[H.noff[l]:H.noff[l + 1]], H.rhs[H.noff[l]:H.noff[l + 1]]
+    return H.x[H.noff[lev]:H.noff[lev + 1]], H.rhs[H.noff[lev]:H.noff[lev + 1]]
 
 
 @njit(**_JIT)
@@ -328,21 +330,21 @@ def vcycle(H, r, z):
     nl = H.nrows.shape[0]
     sweeps = int(H.par[1])
     ncol = r.shape[0] // H.nrows[0]
-    for l in range(nl - 1):
-        s, e, ls, le = H.noff[l], H.noff[l + 1], H.loff[l], H.loff[l + 1]
-        nr, nc = H.nrows[l], H.nrows[l + 1]
+    for lev in range(nl - 1):
+        s, e, ls, le = H.noff[lev], H.noff[lev + 1], H.loff[lev], H.loff[lev + 1]
+        nr, nc = H.nrows[lev], H.nrows[lev + 1]
         ab, lk, la, lb = H.ab[s:e], H.lk[ls:le], H.la[ls:le], H.lb[ls:le]
         d, sub = H.d[s:e], H.sub[s:e]
-        x, b = _vectors(H, l, r, z)
+        x, b = _vectors(H, lev, r, z)
         t = H.tmp[s:e]
         _apply(d, sub, nr, b, x)
         for _ in range(sweeps):
             _residual(ab, lk, la, lb, nr, b, x, t)
             if _ < sweeps - 1:
                 _solve(d, sub, nr, t, x)
-        cb = H.rhs[H.noff[l + 1]:H.noff[l + 2]]
+        cb = H.rhs[H.noff[lev + 1]:H.noff[lev + 2]]
         cb[:] = 0.0
-        rmap = H.rmap[H.roff[l]:H.roff[l + 1]]
+        rmap = H.rmap[H.roff[lev]:H.roff[lev + 1]]
         for j in range(ncol):
             for rr in range(nr):
                 cb[j * nc + rmap[rr]] += t[j * nr + rr]
@@ -353,14 +355,14 @@ def vcycle(H, r, z):
         solve(H.cb, xc)
     else:
         _apply(H.d[s:e], H.sub[s:e], H.nrows[nl - 1], bc, xc)
-    for l in range(nl - 2, -1, -1):
-        s, e, ls, le = H.noff[l], H.noff[l + 1], H.loff[l], H.loff[l + 1]
-        nr, nc = H.nrows[l], H.nrows[l + 1]
+    for lev in range(nl - 2, -1, -1):
+        s, e, ls, le = H.noff[lev], H.noff[lev + 1], H.loff[lev], H.loff[lev + 1]
+        nr, nc = H.nrows[lev], H.nrows[lev + 1]
         ab, lk, la, lb = H.ab[s:e], H.lk[ls:le], H.la[ls:le], H.lb[ls:le]
-        x, b = _vectors(H, l, r, z)
+        x, b = _vectors(H, lev, r, z)
         t = H.tmp[s:e]
-        xc = H.x[H.noff[l + 1]:H.noff[l + 2]]
-        rmap = H.rmap[H.roff[l]:H.roff[l + 1]]
+        xc = H.x[H.noff[lev + 1]:H.noff[lev + 2]]
+        rmap = H.rmap[H.roff[lev]:H.roff[lev + 1]]
         for j in range(ncol):
             for rr in range(nr):
                 x[j * nr + rr] += xc[j * nc + rmap[rr]]

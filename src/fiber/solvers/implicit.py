@@ -25,11 +25,10 @@ from ..kernels import (
     first_non_finite,
     update_contractile,
 )
-from ..linalg import choose
+from ..linalg import choose, multigrid
 from ..linalg.banded import cholesky, solve
 from ..linalg.sparse import NOT_SPD as PCG_NOT_SPD
 from ..linalg.sparse import pcg
-from ..linalg import multigrid
 from .base import MAX_LENGTH_UM, MIN_LENGTH_UM, Integrator
 
 MIN_STEP_S = 1e-12  # a step this small after rejections means the state cannot be continued
