@@ -27,6 +27,18 @@ def activation(t_active_s, p0, tau):
 
 
 @njit(**_JIT)
+def drive(t_s, t_on_s, t_off_s, p0, tau_act, tau_relax):
+    """Active capacity at time ``t_s``: Eq 9 from the stimulation onset ``t_on_s`` and, after
+    stimulation ends at ``t_off_s``, an exponential fall with ``tau_relax`` (docs/model.md M-21).
+    NaN onset: never stimulated (0); NaN end: still stimulated."""
+    if t_on_s != t_on_s:
+        return 0.0
+    if t_off_s == t_off_s and t_s > t_off_s:
+        return activation(t_off_s - t_on_s, p0, tau_act) * np.exp(-(t_s - t_off_s) / tau_relax)
+    return activation(t_s - t_on_s, p0, tau_act)
+
+
+@njit(**_JIT)
 def assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab, lk,
                       sparse):
     """Residual and tangent of one implicit step ``A (x - x_hist)/h = F(x)``.
@@ -67,7 +79,7 @@ def assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mes
             elif q0 >= 0:
                 q = q0 + e
                 lce[q], f, df = solve_contractile(
-                    length, lce_hist[q], h, p_act, mesh.s, mesh.lt_x, mesh.lt_y, mesh.vmax,
+                    length, lce_hist[q], h, p_act * mesh.ce_capacity[q], mesh.s, mesh.lt_x, mesh.lt_y, mesh.vmax,
                     mesh.hill_a, mesh.g_max, mesh.kappa, lce[q])
                 t += f
                 kt += df
@@ -138,7 +150,7 @@ def update_contractile(x, lce_hist, h, p_act, mesh, lce):
                 lce[q] = length
                 continue
             lce[q] = solve_contractile(
-                length, lce_hist[q], h, p_act, mesh.s, mesh.lt_x, mesh.lt_y, mesh.vmax,
+                length, lce_hist[q], h, p_act * mesh.ce_capacity[q], mesh.s, mesh.lt_x, mesh.lt_y, mesh.vmax,
                 mesh.hill_a, mesh.g_max, mesh.kappa, lce[q])[0]
 
 

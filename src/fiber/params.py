@@ -66,6 +66,9 @@ class Params(BaseModel):
     tendon_length_um: float = _f("tendon_length_um", "rest length of a tendon element [um] (M-9)", gt=0)
     desmin_filament_diameter_nm: float = _f("desmin_filament_diameter_nm", "desmin filament diameter [nm] (M-10)", gt=0)
     activation_time_constant_s: float = _f("activation_time_constant_s", "Eq 9 ramp constant [s]", gt=0)
+    relaxation_time_constant_s: float = _f(
+        "relaxation_time_constant_s", "time constant of the exponential fall of the active capacity "
+        "after stimulation ends [s] (M-21; only protocols that relax use it)", gt=0)
     placement_sd_links: float = _f("placement_sd_links", "SD of the desmin placement draw [links] (M-11)", gt=0)
     placement_columns: Literal["natural", "rotated"] = _f(
         "placement_columns", "order of the link ids within an interface in the placement vector: "

@@ -51,6 +51,7 @@ OPEN_CHOICES = {
     "tendon_length_um": 10.0,  # M-9 rest length of each tendon element
     "desmin_filament_diameter_nm": 10.0,  # M-10 desmin spring k = E*A/L
     "activation_time_constant_s": 0.005,  # Eq 9
+    "relaxation_time_constant_s": 0.02,  # M-21 exponential decay after stimulation ends
     "placement_sd_links": 200.0,  # M-11 SD of the placement draw (Results)
     "placement_columns": "natural",  # M-18 order of the link ids within an interface
     "geometry": "planar",  # M-19 the paper's 2D sheet (or a 3D hexagonal bundle)
@@ -96,5 +97,6 @@ PLAUSIBLE_RANGES = {
     "tendon_length_um": (1.0, 100.0, "P-2: M-9"),
     "desmin_filament_diameter_nm": (8.0, 12.0, "P-2: M-10, intermediate filaments"),
     "activation_time_constant_s": (0.001, 0.03, "P-2: Eq 9, tetanic rise times of mouse fibers"),
+    "relaxation_time_constant_s": (0.005, 0.1, "P-2: M-21, tetanic half-relaxation of mouse fibers"),
     "placement_sd_links": (50.0, 1000.0, "P-2: M-11, the paper's 200"),
 }

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ParameterError, SimulationError
-from ..kernels import activation, first_bad_contractile, first_bad_length
+from ..kernels import drive, first_bad_contractile, first_bad_length
 from ..mesh import Mesh
 
 # Element lengths outside this range are non-physical for any protocol here [um].
@@ -27,7 +27,10 @@ class Integrator:
         self.n_iterations = 0
 
     def start_phase(self, t0: float, x: np.ndarray, lce: np.ndarray, grips: np.ndarray,
-                    grip_velocity: tuple[float, float], t_activation: float | None) -> None:
+                    grip_velocity: tuple[float, float], t_activation: float | None,
+                    t_relaxation: float | None = None) -> None:
+        """Begin a phase at ``t0``. Stimulation started at ``t_activation`` (None: not
+        stimulated) and ended at ``t_relaxation`` (None: still on), docs/model.md M-21."""
         self.t = t0
         self.t0 = t0
         self.x = x.copy()
@@ -35,15 +38,24 @@ class Integrator:
         self.grips0 = np.asarray(grips, float).copy()
         self.grip_velocity = np.asarray(grip_velocity, float)
         self.t_activation = t_activation
+        self.t_relaxation = t_relaxation
         self.velocity = np.zeros_like(x)
 
     def grips_at(self, t: float) -> np.ndarray:
         return self.grips0 + self.grip_velocity * (t - self.t0)
 
+    def stimulation(self) -> tuple[float, float]:
+        """(onset, end) of the stimulation for the compiled kernels, NaN for none."""
+        return (np.nan if self.t_activation is None else float(self.t_activation),
+                np.nan if self.t_relaxation is None else float(self.t_relaxation))
+
     def p_active(self, t: float) -> float:
-        if self.t_activation is None:
-            return 0.0
-        return activation(t - self.t_activation, self.mesh.p0, self.mesh.tau_act)
+        """Active capacity P(t) of an intact sarcomere [nN] (Eq 9, M-21)."""
+        return drive(t, *self.stimulation(), self.mesh.p0, self.mesh.tau_act, self.mesh.tau_relax)
+
+    def set_capacity(self, capacity: np.ndarray) -> None:
+        """Set the fraction of P0 each CE can still develop (CE order; docs/model.md M-22)."""
+        self.mesh.ce_capacity[:] = capacity
 
     def advance_to(self, t_end: float) -> None:
         """Integrate until exactly ``t_end`` (a phase end)."""

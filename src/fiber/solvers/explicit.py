@@ -15,8 +15,8 @@ from numba import njit
 
 from ..errors import ParameterError
 from ..kernels import (
-    activation,
     damping_matrix,
+    drive,
     elastic_forces,
     first_bad_contractile,
     first_bad_length,
@@ -31,7 +31,7 @@ BAD_FORCE, BAD_STATE = 1, 2  # what stopped _steps
 
 
 @njit(cache=True, nogil=True)
-def _steps(x, lce, t, n, dt, chol, grips0, gv, t0, t_act, mesh, work, lce_old):
+def _steps(x, lce, t, n, dt, chol, grips0, gv, t0, t_on, t_off, mesh, work, lce_old):
     """Take ``n`` steps; returns (time, flat node index of a blow-up or -1, what failed).
 
     What failed: ``BAD_FORCE`` (a nodal force at time t is not finite; the solve would spread
@@ -47,7 +47,7 @@ def _steps(x, lce, t, n, dt, chol, grips0, gv, t0, t_act, mesh, work, lce_old):
         solve(chol, work)
         x += dt * work
         t += dt
-        p_act = activation(t - t_act, mesh.p0, mesh.tau_act) if t_act > -1e300 else 0.0
+        p_act = drive(t, t_on, t_off, mesh.p0, mesh.tau_act, mesh.tau_relax)
         lce_old[:] = lce
         update_contractile(x, lce_old, dt, p_act, mesh, lce)
         bad = first_bad_length(x, mesh, MIN_LENGTH_UM, MAX_LENGTH_UM)
@@ -98,9 +98,8 @@ class PaperIntegrator(Integrator):
         n = max(1, int(np.ceil(span / self.dt - 1e-9)))
         dt = span / n
         self._factor(dt)
-        t_act = -1e301 if self.t_activation is None else self.t_activation
         t, bad, what = _steps(self.x, self.lce, self.t, n, dt, self._chol, self.grips0,
-                              self.grip_velocity, self.t0, t_act, self.mesh, self._work,
+                              self.grip_velocity, self.t0, *self.stimulation(), self.mesh, self._work,
                               np.empty_like(self.lce))
         self.velocity = self._work.copy()
         self.n_steps += n

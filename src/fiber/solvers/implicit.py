@@ -18,8 +18,8 @@ import numpy as np
 from numba import njit
 
 from ..kernels import (
-    activation,
     assemble_implicit,
+    drive,
     first_bad_contractile,
     first_bad_length,
     first_non_finite,
@@ -176,14 +176,14 @@ def _ce_node(q, mesh):
 
 @njit(cache=True, nogil=True)
 def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newton, grips0, gv,
-             t0, t_act, mesh, vel, res, lin, stats, fail):
+             t0, t_on, t_off, mesh, vel, res, lin, stats, fail):
     """Adaptive steps from the newest history point until ``t_stop``, compiled end to end.
 
     The history ``(ht, hx, hl)[:nh]`` (oldest first, at most 3 points) holds the last accepted
     times, positions and CE lengths and is updated in place. With ``exact`` the steps end
     exactly at ``t_stop`` (a phase end), otherwise at the first step past it (a sample time,
-    read by dense output). ``stats`` counts steps, rejections, Newton and PCG iterations; ``t_act``
-    is NaN before activation. Returns ``(nh, h, code)``: ``DONE``, or ``UNDERFLOW`` /
+    read by dense output). ``stats`` counts steps, rejections, Newton and PCG iterations;
+    ``t_on``/``t_off`` bound the stimulation (:func:`~fiber.kernels.drive`, NaN for none). Returns ``(nh, h, code)``: ``DONE``, or ``UNDERFLOW`` /
     ``BAD_STATE`` with ``fail = (time, node, reason)`` of the attempt that stops the run.
     """
     n = hx.shape[1]
@@ -238,7 +238,7 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
         _lagrange(ht, nh, t_new, w, dw)
         _combine(w, hx, nh, x)
         _combine(w, hl, nh, lce)
-        p_act = activation(t_new - t_act, mesh.p0, mesh.tau_act) if t_act == t_act else 0.0
+        p_act = drive(t_new, t_on, t_off, mesh.p0, mesh.tau_act, mesh.tau_relax)
         it, node, reason = _newton(x, x_hist, g_new, g_hist, lce_hist, lce, h_eff, p_act, mesh,
                                    res, lin, newton_tol, max_newton, stats)
         stats[2] += abs(it)
@@ -346,8 +346,8 @@ class ImplicitIntegrator(Integrator):
         self.n_linear_iterations = 0
         self._fail = np.zeros(3)
 
-    def start_phase(self, t0, x, lce, grips, grip_velocity, t_activation):
-        super().start_phase(t0, x, lce, grips, grip_velocity, t_activation)
+    def start_phase(self, t0, x, lce, grips, grip_velocity, t_activation, t_relaxation=None):
+        super().start_phase(t0, x, lce, grips, grip_velocity, t_activation, t_relaxation)
         self._restart(t0, self.x, self.lce)
         self.h = self.h0
 
@@ -374,10 +374,10 @@ class ImplicitIntegrator(Integrator):
     def _run(self, t_stop: float, exact: bool) -> None:
         stats = self._stats
         stats[:] = 0
-        t_act = np.nan if self.t_activation is None else self.t_activation
+        t_on, t_off = self.stimulation()
         self._nh, self.h, code = _advance(
             self._ht, self._hx, self._hl, self._nh, self.h, t_stop, exact, self.atol, self.h_max,
-            self.newton_tol, self.max_newton, self.grips0, self.grip_velocity, self.t0, t_act,
+            self.newton_tol, self.max_newton, self.grips0, self.grip_velocity, self.t0, t_on, t_off,
             self.mesh, self._vel, self._res, self._lin, stats, self._fail)
         self.n_steps += int(stats[0])
         self.n_rejected += int(stats[1])

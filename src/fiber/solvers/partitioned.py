@@ -56,7 +56,8 @@ def submesh(mesh: Mesh, rows: np.ndarray) -> tuple[Mesh, np.ndarray, np.ndarray]
                       k=links.k[inside], rest=links.rest[inside], offset=links.offset[inside])
     per_row = {name: getattr(mesh, name)[rows] for name in
                ("p", "lam", "m", "c", "lin_k", "lin_rest", "t_k", "t_rest", "t_c")}
-    sub = mesh._replace(nrow=int(rows.size), ce_row=ce_row, links=sub_links, **per_row)
+    sub = mesh._replace(nrow=int(rows.size), ce_row=ce_row, links=sub_links,
+                        ce_capacity=mesh.ce_capacity[ces], **per_row)
     return sub, nodes, ces
 
 
@@ -72,11 +73,16 @@ class PartitionedIntegrator(Integrator):
             self.parts.append((make_part(sub), nodes, ces, rows))
         self.name = self.parts[0][0].name
 
-    def start_phase(self, t0, x, lce, grips, grip_velocity, t_activation):
-        super().start_phase(t0, x, lce, grips, grip_velocity, t_activation)
+    def start_phase(self, t0, x, lce, grips, grip_velocity, t_activation, t_relaxation=None):
+        super().start_phase(t0, x, lce, grips, grip_velocity, t_activation, t_relaxation)
         for part, nodes, ces, rows in self.parts:
             self._call(rows, part.start_phase, t0, x[nodes], lce[ces], grips, grip_velocity,
-                       t_activation)
+                       t_activation, t_relaxation)
+
+    def set_capacity(self, capacity: np.ndarray) -> None:
+        super().set_capacity(capacity)
+        for part, _, ces, _ in self.parts:  # each part's mesh holds a copy of its CEs
+            part.set_capacity(capacity[ces])
 
     def advance_past(self, t: float) -> None:
         for part, _, _, rows in self.parts:
