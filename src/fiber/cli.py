@@ -12,11 +12,11 @@ from .desmin import Desmin
 from .errors import ParameterError, SimulationError
 from .params import Params, units
 from .plausibility import PlausibilityWarning, parameter_warnings, plausible_range
-from .protocols import FixedEnd, PassiveStretch
+from .protocols import Eccentric, FixedEnd, PassiveStretch
 from .result import read_metadata
 from .simulate import __version__, simulate
 
-PROTOCOLS = {"passive": PassiveStretch, "fixed-end": FixedEnd}
+PROTOCOLS = {"passive": PassiveStretch, "fixed-end": FixedEnd, "eccentric": Eccentric}
 
 
 def _assignments(pairs: list[str], what: str) -> dict[str, str]:

@@ -57,3 +57,17 @@ def element_tensions(x: np.ndarray, v: np.ndarray, lce: np.ndarray, mesh: Mesh) 
     se = mesh.s * (length[active] - lce.reshape(-1, mesh.n_elem))
     t[active] += np.maximum(se, 0.0)
     return t
+
+
+def link_forces(x: np.ndarray, mesh: Mesh) -> np.ndarray:
+    """Longitudinal force each desmin link transmits between its two rows [nN] (Eq 1: the
+    component along the fiber of the filament's tension; positive when b is ahead of a)."""
+    links = mesh.links
+    d = x[links.b] - x[links.a] - links.offset
+    return links.k * d * (1.0 - links.rest / np.sqrt(links.rest ** 2 + d ** 2))
+
+
+def ecm_links(mesh: Mesh) -> np.ndarray:
+    """Boolean per desmin link: does it join a myofibril to an ECM row (a costamere)?"""
+    links = mesh.links
+    return (mesh.ce_row[links.a % mesh.nrow] < 0) | (mesh.ce_row[links.b % mesh.nrow] < 0)

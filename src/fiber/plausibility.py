@@ -48,10 +48,15 @@ def parameter_warnings(params: Params) -> list[str]:
     return out
 
 
+PASSIVE_PHASES = ("initial", "stretch", "rest")
+
+
 def result_warnings(time_series: pd.DataFrame, final_sl_um: np.ndarray, params: Params) -> list[str]:
     """Cheap checks of a finished run: compressed passive fiber, sarcomeres piled on a bound."""
     out = []
-    passive = time_series[time_series["phase"] != "activation"]
+    # phases of a passive fiber held or pulled: a relaxed fiber pushed back at speed (the
+    # eccentric "return") goes briefly slack by its viscosity, which is expected
+    passive = time_series[time_series["phase"].isin(PASSIVE_PHASES)]
     if len(passive) and passive["stress_kPa"].min() < NEGATIVE_STRESS_KPA:
         row = passive.loc[passive["stress_kPa"].idxmin()]
         out.append(f"negative passive stress {row.stress_kPa:.3g} kPa at t = {row.t_s:.4g} s: the "

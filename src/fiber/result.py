@@ -27,13 +27,15 @@ import pyarrow.parquet as pq
 from .desmin import Desmin
 from .durable import fsync_directory
 from .params import Params
-from .protocols import FixedEnd, PassiveStretch, protocol_from_dict
+from .protocols import Eccentric, FixedEnd, PassiveStretch, protocol_from_dict
 
 TABLES = ("time_series", "stagger", "sl_trace", "sarcomeres", "myofibrils", "positions",
-          "cross_section")
-_INTEGER_COLUMNS = ("zdisk", "myofibril", "sarcomere", "ecm_distance", "row")
+          "cross_section", "contractions")
+_INTEGER_COLUMNS = ("zdisk", "myofibril", "sarcomere", "ecm_distance", "row", "contraction")
 _FLOAT32_COLUMNS = ("x_um",)
-_OPTIONAL_TABLES = ("positions", "cross_section")  # only with simulate(record_positions=True)
+# positions and cross_section only with simulate(record_positions=True), contractions only for
+# the eccentric protocol
+_OPTIONAL_TABLES = ("positions", "cross_section", "contractions")
 METADATA_KEY = b"fiber"
 _METADATA_FIELDS = ("version", "seed", "integrator", "protocol", "params", "desmin", "summary")
 
@@ -53,7 +55,7 @@ class ResultFileError(ValueError):
 class Result:
     """Tables and metadata of one simulation."""
 
-    protocol: PassiveStretch | FixedEnd
+    protocol: PassiveStretch | FixedEnd | Eccentric
     params: Params
     desmin: Desmin
     seed: int
@@ -72,6 +74,9 @@ class Result:
     # cross_section: one row per mesh row: row, kind (myofibril | ecm), myofibril (1..R, -1
     # for ECM), y_um, z_um (its place in the cross-section, fiber.mesh.Lattice)
     cross_section: pd.DataFrame = field(default_factory=pd.DataFrame)
+    # Eccentric protocol only, else empty: one row per contraction (fiber.contractions), peaks
+    # of stress, SL, stagger and link forces, overstretched fraction and active capacity
+    contractions: pd.DataFrame = field(default_factory=pd.DataFrame)
     version: str = field(default="")
 
     def metadata(self) -> dict[str, Any]:

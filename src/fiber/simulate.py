@@ -11,11 +11,12 @@ import pandas as pd
 
 from . import observables as obs
 from . import plausibility
+from .contractions import ContractionLog
 from .desmin import Desmin
 from .memory import check_fits
 from .mesh import build, lattice_of
 from .params import Params
-from .protocols import FixedEnd, PassiveStretch, phases
+from .protocols import PROTOCOL_CLASSES, Eccentric, FixedEnd, PassiveStretch, phases
 from .provenance import source_fingerprint
 from .result import Result
 from .solvers import make_integrator
@@ -28,7 +29,7 @@ except PackageNotFoundError:  # running from a source tree
 ProgressFn = Callable[[float], None]
 
 
-def simulate(protocol: PassiveStretch | FixedEnd, params: Params | None = None,
+def simulate(protocol: PassiveStretch | FixedEnd | Eccentric, params: Params | None = None,
              desmin: Desmin | None = None, seed: int = 0, integrator: str = "default",
              progress: ProgressFn | bool | None = None, record_positions: bool = False,
              **integrator_options) -> Result:
@@ -43,8 +44,9 @@ def simulate(protocol: PassiveStretch | FixedEnd, params: Params | None = None,
     """
     params = params or Params()
     desmin = desmin or Desmin()
-    if not isinstance(protocol, (PassiveStretch, FixedEnd)):
-        raise TypeError(f"protocol must be PassiveStretch or FixedEnd, got {type(protocol).__name__}")
+    if not isinstance(protocol, PROTOCOL_CLASSES):
+        raise TypeError("protocol must be PassiveStretch, FixedEnd or Eccentric, got "
+                        f"{type(protocol).__name__}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed: must be a non-negative integer (got {seed!r})")
     seed = int(seed)
@@ -64,6 +66,10 @@ def simulate(protocol: PassiveStretch | FixedEnd, params: Params | None = None,
     solver = make_integrator(integrator, mesh, **integrator_options)
     plan = phases(protocol, N, float(init.sl.mean()))
     recorder = _Recorder(mesh, lattice, params, trace_row, record_positions)
+    contractions = None
+    if isinstance(protocol, Eccentric):
+        contractions = ContractionLog(protocol, mesh, params)
+        recorder.extra = contractions.observe
     bar = _progress(progress, sum(p.duration_s for p in plan))
 
     wall0 = time.perf_counter()
@@ -72,13 +78,22 @@ def simulate(protocol: PassiveStretch | FixedEnd, params: Params | None = None,
     grips, t = init.grips.copy(), 0.0
     recorder.record(t, "initial", 0.0, x, np.zeros_like(x), lce, grips, np.zeros(2), True, False)
     recorder.snapshot("sl_initial_um", x)
+    t_on = t_off = None  # stimulation onset and end of the current contraction
     for phase in plan:
         t_phase = t
-        solver.start_phase(t, x, lce, grips, phase.grip_velocity_um_per_s,
-                           t if phase.active else recorder.activation_start)
-        if phase.active:
+        if phase.stimulation == "start":
+            t_on, t_off = t, None
+        elif phase.stimulation == "end":
+            t_off = t
+        elif phase.stimulation == "off":
+            t_on = t_off = None
+        if contractions is not None:
+            contractions.begin_phase(phase, solver, x)
+        solver.start_phase(t, x, lce, grips, phase.grip_velocity_um_per_s, t_on, t_off)
+        if phase.stimulation == "start":
             recorder.activation_start = t
-            recorder.snapshot("sl_activation_um", x)
+            if "sl_activation_um" not in recorder.snapshots:
+                recorder.snapshot("sl_activation_um", x)
             recorder.trace(t, x)
         for k, ts in enumerate(phase.sample_times_s):
             t_sample = t_phase + ts
@@ -87,17 +102,26 @@ def simulate(protocol: PassiveStretch | FixedEnd, params: Params | None = None,
             else:
                 solver.advance_past(t_sample)
             xs, lces, vs = solver.sample(t_sample)
-            recorder.record(t_sample, phase.name, ts, xs, vs, lces, solver.grips_at(t_sample),
-                            solver.grip_velocity, bool(phase.stagger_at[k]), bool(phase.trace_at[k]))
+            row = recorder.record(t_sample, phase.name, ts, xs, vs, lces, solver.grips_at(t_sample),
+                                  solver.grip_velocity, bool(phase.stagger_at[k]),
+                                  bool(phase.trace_at[k]))
+            if contractions is not None:
+                contractions.sample(phase, xs, row)
             if bar:
                 bar(t_sample)
         t, x, lce, grips = solver.t, solver.x, solver.lce, solver.grips_at(solver.t)
     recorder.snapshot("sl_final_um", x)
+    if contractions is not None:
+        contractions.finish(solver)
     wall = time.perf_counter() - wall0
     if bar:
         bar(None)
 
     summary = recorder.summary(protocol)
+    tables = recorder.tables(mesh, init)
+    if contractions is not None:
+        tables["contractions"] = contractions.table()
+        summary.update(contractions.summary())
     found = plausibility.result_warnings(pd.DataFrame(recorder.rows), recorder.snapshots["sl_final_um"],
                                          params)
     plausibility.warn(found)
@@ -109,8 +133,7 @@ def simulate(protocol: PassiveStretch | FixedEnd, params: Params | None = None,
         source_fingerprint=source_fingerprint("simulation"), warnings=param_warnings + found,
     )
     return Result(protocol=protocol, params=params, desmin=desmin, seed=seed,
-                  integrator=integrator, summary=summary, version=__version__,
-                  **recorder.tables(mesh, init))
+                  integrator=integrator, summary=summary, version=__version__, **tables)
 
 
 def _progress(progress, total_s: float):
@@ -146,6 +169,7 @@ class _Recorder:
         self.position_rows: list[tuple] | None = [] if record_positions else None
         self.snapshots: dict[str, np.ndarray] = {}
         self.activation_start: float | None = None
+        self.extra: Callable[[np.ndarray], dict] | None = None  # protocol-specific columns
 
     def record(self, t, phase, t_phase, x, v, lce, grips, grip_velocity, stagger, trace):
         mesh = self.mesh
@@ -164,6 +188,8 @@ class _Recorder:
             mean_stagger_um=float(per_zdisk.mean()),
         )
         row["stress_kPa"] = row[f"stress_{self.stress_force}_kPa"]
+        if self.extra is not None:
+            row.update(self.extra(x))
         self.rows.append(row)
         if stagger:
             self.stagger_rows.append((t, phase, row["t_activation_s"], sl, per_zdisk))
@@ -173,6 +199,7 @@ class _Recorder:
                                            obs.grid(x, mesh).astype(np.float32)))
         if trace:
             self.trace(t, x)
+        return row
 
     def trace(self, t, x):
         sl = obs.sarcomere_lengths(x, self.mesh)[self.trace_row - 1]

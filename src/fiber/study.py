@@ -23,7 +23,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from .desmin import Desmin
 from .errors import ParameterError
 from .params import Params, relevant_fields
-from .protocols import FixedEnd, PassiveStretch, protocol_from_dict
+from .protocols import PROTOCOL_CLASSES, Eccentric, FixedEnd, PassiveStretch, protocol_from_dict
 from .result import Result
 from .simulate import simulate
 
@@ -35,7 +35,7 @@ class RunSpec(BaseModel):
 
     model_config = ConfigDict(frozen=True, extra="forbid")
 
-    protocol: dict[str, Any] = Field(description="protocol fields including kind = passive | fixed-end")
+    protocol: dict[str, Any] = Field(description="protocol fields including kind = passive | fixed-end | eccentric")
     desmin_fraction: float = Field(1.0, ge=0.0, le=1.0)
     placement: str = "random"
     seed: int = Field(0, ge=0)
@@ -56,7 +56,7 @@ class RunSpec(BaseModel):
         return dict(value)
 
     @classmethod
-    def create(cls, protocol: dict[str, Any] | PassiveStretch | FixedEnd,
+    def create(cls, protocol: dict[str, Any] | PassiveStretch | FixedEnd | Eccentric,
                desmin: str | float | Desmin = "wt", placement: str = "random", seed: int = 0,
                params: dict[str, Any] | Params | None = None, integrator: str = "default",
                labels: dict[str, LabelValue] | None = None, minimal: bool = True,
@@ -68,7 +68,7 @@ class RunSpec(BaseModel):
         (:func:`fiber.params.relevant_fields`) and a canonical placement for wild type and
         null, so that equal simulations have equal specs.
         """
-        if isinstance(protocol, (PassiveStretch, FixedEnd)):
+        if isinstance(protocol, PROTOCOL_CLASSES):
             protocol = protocol.model_dump()
         if not isinstance(desmin, Desmin):
             desmin = Desmin.parse(str(desmin), placement=placement)
@@ -105,7 +105,7 @@ class RunSpec(BaseModel):
         exclude = None if self.record_positions else {"record_positions"}
         return _plain(self.model_dump(exclude=exclude))
 
-    def protocol_obj(self) -> PassiveStretch | FixedEnd:
+    def protocol_obj(self) -> PassiveStretch | FixedEnd | Eccentric:
         return protocol_from_dict(self.protocol)
 
     def params_obj(self) -> Params:
