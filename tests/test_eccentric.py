@@ -150,7 +150,7 @@ def test_without_damage_every_contraction_is_the_same(off_and_on):
     assert (c.peak_stress_kPa > 1.3 * c.isometric_stress_kPa).all()
 
 
-def test_damage_law_takes_the_stated_fraction_of_overstretched_sarcomeres(off_and_on):
+def test_damage_law_takes_the_stated_fraction_of_overstretched_sarcomeres(off_and_on, params):
     off, on = off_and_on
     c = on.contractions
     first = c.iloc[0]
@@ -161,6 +161,10 @@ def test_damage_law_takes_the_stated_fraction_of_overstretched_sarcomeres(off_an
     assert (np.diff(c.capacity_after) <= 0).all()
     assert on.summary["force_decline"] > 0.01
     assert on.summary["capacity_lost"] == pytest.approx(1.0 - c.capacity_after.iloc[-1])
+    cap = on.sarcomeres.capacity_final.to_numpy()
+    assert cap.mean() == pytest.approx(c.capacity_after.iloc[-1])
+    assert set(np.round(cap, 12)) <= {1.0, 0.5, 0.25, 0.125}  # halved once per overstretched contraction
+    assert "capacity_final" not in fiber.simulate(fiber.FixedEnd(activation_duration_s=0.1), params).sarcomeres
 
 
 def test_outputs_per_sample_and_per_contraction(off_and_on, params):

@@ -14,11 +14,11 @@ jit_cache.register()
 from .desmin import Desmin  # noqa: E402
 from .errors import ParameterError, SimulationError  # noqa: E402
 from .params import Params  # noqa: E402
-from .protocols import FixedEnd, PassiveStretch  # noqa: E402
+from .protocols import Eccentric, FixedEnd, PassiveStretch  # noqa: E402
 from .result import Result, read_metadata, read_result  # noqa: E402
 from .simulate import __version__, simulate  # noqa: E402
 
 __all__ = [
-    "Desmin", "FixedEnd", "ParameterError", "Params", "PassiveStretch", "Result",
+    "Desmin", "Eccentric", "FixedEnd", "ParameterError", "Params", "PassiveStretch", "Result",
     "SimulationError", "__version__", "read_metadata", "read_result", "simulate",
 ]

@@ -64,7 +64,8 @@ class Result:
     time_series: pd.DataFrame   # one row per sample: forces, stress, mean SL, mean stagger
     stagger: pd.DataFrame       # stagger per Z-disk at the stagger samples
     sl_trace: pd.DataFrame      # every SL of the traced myofibril over the activation
-    sarcomeres: pd.DataFrame    # per sarcomere: lambda, p, initial / final SL (and at activation)
+    sarcomeres: pd.DataFrame    # per sarcomere: lambda, p, initial / final SL (and at activation;
+    #                             eccentric: capacity_final, the active capacity the damage law left)
     # per myofibril: cross-section position, ECM distance, end SL (empty in files before it)
     myofibrils: pd.DataFrame = field(default_factory=pd.DataFrame)
     # Only with simulate(record_positions=True), else empty (and absent from older files).

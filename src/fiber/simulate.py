@@ -121,6 +121,8 @@ def simulate(protocol: PassiveStretch | FixedEnd | Eccentric, params: Params | N
     tables = recorder.tables(mesh, init)
     if contractions is not None:
         tables["contractions"] = contractions.table()
+        # which sarcomeres the damage law reached (same order as the table: myofibril, sarcomere)
+        tables["sarcomeres"]["capacity_final"] = contractions.capacity
         summary.update(contractions.summary())
     found = plausibility.result_warnings(pd.DataFrame(recorder.rows), recorder.snapshots["sl_final_um"],
                                          params)
