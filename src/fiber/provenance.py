@@ -54,6 +54,9 @@ POSTPROCESSING: dict[str, tuple[str, ...]] = {
     "scale": ("scale/__init__.py", "scale/study.py", "scale/analysis.py", "scale/report.py",
               "aggregate.py", "sensitivity.py", "figures.py"),
     "scale_animation": ("animation.py",),
+    # the eccentric study's tables, verdicts and page (its runs are plain simulations)
+    "eccentric": ("eccentric/__init__.py", "eccentric/study.py", "eccentric/analysis.py",
+                  "eccentric/report.py", "figures.py"),
 }
 # Never imported by the workflow's jobs. The CLI and the calibration study are not used by the
 # workflow at all; the design is read when Snakemake builds the DAG, and what it decides for a

@@ -17,6 +17,7 @@ from fiber.design import Design, DesignError
 import fiber.global_sensitivity.calibration
 from fiber.global_sensitivity import GlobalStudy
 from fiber.scale import ScaleStudy
+from fiber.eccentric import EccentricStudy
 from fiber.figures import FIG2_FIELDS
 
 RUNS_DIR = "results/runs"
@@ -57,6 +58,15 @@ if {"scale", "scale_large"} & set(TARGETS) and not SCALE.enabled:
 if "scale_large" in TARGETS and not SCALE.large:
     config_error(
         "targets", "scale_large is a target but scale_study.large is not given"
+    )
+ECC_DIR = "results/eccentric"
+try:
+    ECCENTRIC = EccentricStudy(config, out_dir=ECC_DIR)
+except DesignError as exc:
+    config_error(exc.key, str(exc).split(": ", 1)[1])
+if "eccentric" in TARGETS and not ECCENTRIC.enabled:
+    config_error(
+        "targets", "eccentric is a target but eccentric_study.enabled is false"
     )
 
 BASE = DESIGN.base
@@ -207,5 +217,51 @@ def scale_figures():
     return {
         f"{f}_{ext}": f"{SCALE_DIR}/figures/{f}.{ext}"
         for f in names
+        for ext in ("png", "pdf")
+    }
+
+
+# ---------------------------------------------------------------- eccentric study (rules/eccentric.smk)
+def eccentric_outputs():
+    return [
+        f"{ECC_DIR}/runs/{{fiber}}/{{case}}/{{label}}/seed{s}.parquet"
+        for s in ECCENTRIC.seeds
+    ]
+
+
+def eccentric_specs(wildcards):
+    """params function: the plain-dict RunSpec of every output of a batch, in output order."""
+    key = f"{wildcards.case}/{wildcards.label}"
+    return [spec.to_dict() for _, spec in ECCENTRIC.batches()[key]]
+
+
+def eccentric_table_outputs(*names):
+    return {
+        f"{n}_{ext}": f"{ECC_DIR}/tables/{n}.{ext}"
+        for n in names
+        for ext in ("csv", "parquet")
+    }
+
+
+ECC_TABLES = (
+    "eccentric_runs",
+    "eccentric_contractions",
+    "eccentric_conditions",
+    "eccentric_tests",
+    "eccentric_verdicts",
+    "eccentric_stretch_sl",
+)
+ECC_FIGURES = (
+    "eccentric_contractions",
+    "eccentric_content",
+    "eccentric_grid",
+    "eccentric_mechanism",
+)
+
+
+def eccentric_figures():
+    return {
+        f"{f}_{ext}": f"{ECC_DIR}/figures/{f}.{ext}"
+        for f in ECC_FIGURES
         for ext in ("png", "pdf")
     }

@@ -11,6 +11,8 @@ def all_targets():
         out += ["results/scale.md"]
     if "scale_large" in TARGETS:
         out += [f"{SCALE_DIR}/tables/scale_large.csv"]
+    if "eccentric" in TARGETS:
+        out += ["results/eccentric.md"]
     return out
 
 

@@ -42,7 +42,7 @@ definitions:
 properties:
   targets:
     type: array
-    items: {type: string, enum: [reproduction, global_sensitivity, scale, scale_large]}
+    items: {type: string, enum: [reproduction, global_sensitivity, scale, scale_large, eccentric]}
     uniqueItems: true
     minItems: 1
     description: what `snakemake` builds by default; the paper's reproduction unless set
@@ -128,6 +128,42 @@ properties:
             items: {type: integer, minimum: 0}
             minItems: 1
             uniqueItems: true
+  eccentric_study:
+    type: object
+    additionalProperties: false
+    required: [enabled]
+    description: the eccentric study (fiber.eccentric, docs/pipeline.md); config/eccentric.yaml enables it
+    properties:
+      enabled: {type: boolean}
+      n_myofibrils: {type: integer, minimum: 2}
+      n_sarcomeres: {type: integer, minimum: 2}
+      seeds: {$ref: "#/definitions/seeds"}
+      protocol:
+        description: fiber.protocols.Eccentric fields (checked by fiber.eccentric.EccentricStudy)
+        type: [object, "null"]
+      strains:
+        type: array
+        items: {type: number, exclusiveMinimum: 0, maximum: 0.6}
+        uniqueItems: true
+        minItems: 1
+      speeds_L_per_s:
+        type: array
+        items: {type: number, exclusiveMinimum: 0, maximum: 10}
+        uniqueItems: true
+        minItems: 1
+      fractions:
+        type: array
+        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+        uniqueItems: true
+      placements:
+        type: array
+        items: {type: string, enum: [random, ecm, central]}
+        uniqueItems: true
+      damage_controls:
+        description: damage fractions of the wild-type and null control runs (0 = the law off)
+        type: array
+        items: {type: number, minimum: 0, maximum: 1}
+        uniqueItems: true
   integrator:
     type: string
     description: integrator name passed to fiber.simulate (checked against fiber.solvers.INTEGRATORS in workflow/rules/common.smk)

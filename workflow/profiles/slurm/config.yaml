@@ -128,6 +128,15 @@ set-resources:
   scale_large_tables:
     mem_mb: 2000
     runtime: 10
+  # eccentric study (config/eccentric.yaml): a batch is all 10 seeds of one condition; a
+  # 10-contraction run took 4-15 s at 5 x 100 here and ~60 s at 10 x 200 (30 % strain at
+  # 0.5 L/s is the longest), so a 10 x 200 batch fits in 60 min
+  eccentric_simulate:
+    mem_mb: 1000
+    runtime: 60
+  eccentric_tables:
+    mem_mb: 2000
+    runtime: 10
 
 # ---- grouping of short jobs -------------------------------------------------
 # Every simulation job is a batch of seconds to a minute (68 batches of 358
@@ -181,6 +190,9 @@ groups:
   - scale_tables=post
   - scale_large_tables=post
   - scale_report=post
+  - eccentric_simulate=sim
+  - eccentric_tables=post
+  - eccentric_report=post
 group-components:
   - sim=3
   - post=20
