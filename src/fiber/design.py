@@ -59,6 +59,24 @@ def ecm_interface_fraction(n_myofibrils: int) -> str:
     return number(2.0 / (n_myofibrils + 1))
 
 
+def merged_config(*paths: str | Path) -> dict[str, Any]:
+    """Config files merged in order as Snakemake merges ``--configfile``: later files win, nested
+    blocks merge key by key (for the study objects' ``from_yaml``)."""
+    import yaml
+
+    def merge(into: dict, new: Mapping) -> None:
+        for k, v in new.items():
+            if isinstance(v, Mapping) and isinstance(into.get(k), dict):
+                merge(into[k], v)
+            else:
+                into[k] = v
+
+    config: dict[str, Any] = {}
+    for path in paths:
+        merge(config, yaml.safe_load(Path(path).read_text()) or {})
+    return config
+
+
 def settings(c: Mapping[str, Any]) -> tuple[Params, PassiveStretch, FixedEnd, str]:
     """A config's parameter set, protocols and integrator, validated (errors name the key)."""
     base = _create(Params, c.get("model") or {}, "model")

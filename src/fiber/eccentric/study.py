@@ -28,7 +28,7 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from ..design import DesignError, number
+from ..design import DesignError, merged_config, number
 from ..errors import ParameterError
 from ..memory import check_fits
 from ..params import Params
@@ -116,13 +116,8 @@ class EccentricStudy:
 
     @classmethod
     def from_yaml(cls, *paths: str | Path, out_dir: str = "results/eccentric") -> EccentricStudy:
-        """The study of config files merged in order (later keys win, one level deep)."""
-        import yaml
-        config: dict[str, Any] = {}
-        for p in paths:
-            for k, v in (yaml.safe_load(Path(p).read_text()) or {}).items():
-                config[k] = {**config[k], **v} if isinstance(v, dict) and isinstance(config.get(k), dict) else v
-        return cls(config, out_dir)
+        """The study of config files merged in order (:func:`fiber.design.merged_config`)."""
+        return cls(merged_config(*paths), out_dir)
 
     # ------------------------------------------------------------ what each run is
     @property

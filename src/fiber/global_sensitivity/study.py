@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from ..design import DesignError, settings
+from ..design import DesignError, merged_config, settings
 from ..errors import ParameterError
 from ..params import Params
 from . import factors as ff
@@ -103,12 +103,7 @@ class GlobalStudy:
     @classmethod
     def from_yaml(cls, *paths: str | os.PathLike, out_dir: str = "results/global") -> GlobalStudy:
         """Merge config files as Snakemake does with ``--configfile`` (later files win)."""
-        import yaml
-
-        config: dict[str, Any] = {}
-        for p in paths:
-            _merge(config, yaml.safe_load(Path(p).read_text()) or {})
-        return cls(config, out_dir=out_dir)
+        return cls(merged_config(*paths), out_dir=out_dir)
 
     # ------------------------------------------------------------ problem and sample
     def stage_factors(self, stage: str, selected: Sequence[str] | None = None) -> tuple[ff.Factor, ...]:
@@ -230,14 +225,6 @@ class GlobalStudy:
         if b"fiber.global_point" not in md:
             raise ValueError(f"{path}: not a global-study point file")
         return json.loads(md[b"fiber.global_point"])
-
-
-def _merge(into: dict, new: Mapping) -> None:
-    for k, v in new.items():
-        if isinstance(v, Mapping) and isinstance(into.get(k), dict):
-            _merge(into[k], v)
-        else:
-            into[k] = v
 
 
 def _plain(value: Any) -> Any:

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..design import DesignError, settings
+from ..design import DesignError, merged_config, settings
 from ..errors import ParameterError
 from ..memory import check_fits
 from ..mesh import lattice_of
@@ -86,13 +86,8 @@ class ScaleStudy:
 
     @classmethod
     def from_yaml(cls, *paths: str | Path, out_dir: str = "results/scale") -> ScaleStudy:
-        """The study of config files merged in order (later keys win, one level deep)."""
-        import yaml
-        config: dict[str, Any] = {}
-        for p in paths:
-            for k, v in (yaml.safe_load(Path(p).read_text()) or {}).items():
-                config[k] = {**config[k], **v} if isinstance(v, dict) and isinstance(config.get(k), dict) else v
-        return cls(config, out_dir)
+        """The study of config files merged in order (:func:`fiber.design.merged_config`)."""
+        return cls(merged_config(*paths), out_dir)
 
     def _check(self, fiber: Fiber, key: str) -> None:
         try:
