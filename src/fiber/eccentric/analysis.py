@@ -32,8 +32,9 @@ SUMMARY_FIELDS = ("force_decline", "capacity_lost", "isometric_stress_first_kPa"
                   "peak_stagger_first_um", "desmin_load_first_nN", "ecm_link_load_first_nN",
                   "ecm_link_load_max_first_nN", "wall_s", "n_steps", "n_rejected")
 # outcomes compared between wild type and null (Welch) in every strain x speed x damage case
-COMPARED = ("force_decline", "overstretched_fraction_mean", "overstretched_fraction_first",
-            "peak_stagger_first_um", "ecm_link_load_first_nN", "peak_stress_first_kPa")
+COMPARED = ("force_decline", "largest_decline", "overstretched_fraction_mean",
+            "overstretched_fraction_first", "peak_stagger_first_um", "ecm_link_load_first_nN",
+            "peak_stress_first_kPa")
 
 
 def _labels(study: EccentricStudy, batch: str, spec: RunSpec) -> dict:
@@ -66,6 +67,10 @@ def collect(study: EccentricStudy) -> tuple[pd.DataFrame, pd.DataFrame]:
     contractions["contraction"] = contractions["contraction"].astype(int)
     first = contractions.groupby(["case", "condition", "seed"])["isometric_stress_kPa"].transform("first")
     contractions["isometric_relative"] = contractions["isometric_stress_kPa"] / first
+    # the deepest isometric loss at any contraction: a fiber can dip and recover (the null does,
+    # once its damaged sarcomeres pop at once and hang on their passive force)
+    lowest = contractions.groupby(["case", "condition", "seed"])["isometric_relative"].min()
+    runs = runs.join((1.0 - lowest).rename("largest_decline"), on=["case", "condition", "seed"])
     return runs, contractions
 
 
@@ -97,7 +102,7 @@ def condition_stats(runs: pd.DataFrame) -> pd.DataFrame:
     """Mean and SD over seeds of every outcome, per condition."""
     keys = ["family", "case", "condition", "desmin_fraction", "placement", "strain",
             "speed_L_per_s", "damage_fraction"]
-    values = [c for c in SUMMARY_FIELDS if c not in ("n_steps", "n_rejected")]
+    values = [c for c in SUMMARY_FIELDS if c not in ("n_steps", "n_rejected")] + ["largest_decline"]
     g = runs.groupby(keys, sort=False)[values]
     out = g.mean().add_prefix("mean_").join(g.std(ddof=1).add_prefix("sd_"))
     out.insert(0, "n", g.size())

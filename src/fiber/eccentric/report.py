@@ -57,7 +57,8 @@ def contractions_figure(contractions: pd.DataFrame, protocol):
         ax.set_ylabel(label)
         ax.set_xticks(range(1, int(contractions.contraction.max()) + 1))
         ax.text(-0.15, 1.02, letter, transform=ax.transAxes, fontweight="bold", fontsize=12)
-    axes[0, 0].legend(frameon=False, fontsize=8, loc="lower left")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=4, frameon=False, fontsize=8)
     fig.suptitle(f"{protocol.n_contractions} lengthening contractions, {100 * protocol.strain:g} % strain at "
                  f"{protocol.speed_L_per_s:g} L/s from {protocol.sl_activation_um:g} um (mean +- SD over seeds)",
                  fontsize=10)
@@ -85,7 +86,8 @@ def content_figure(series: dict[str, pd.DataFrame], wt_null: dict[str, tuple[flo
         ax.set_xlabel("desmin content [% of wild-type links] (log)")
         ax.set_ylabel("force decline [%]" if reading == "popping" else "peak ECM-link force [nN]")
         ax.set_title(READING_TEXT[reading], fontsize=10)
-        ax.legend(frameon=False, fontsize=8, loc="upper left")
+        # the rise is steep at low content: the popping curve leaves its right middle empty
+        ax.legend(frameon=False, fontsize=8, loc="center right" if reading == "popping" else "upper left")
     return fig
 
 
@@ -188,8 +190,8 @@ def to_markdown(runs: pd.DataFrame, stats: pd.DataFrame, tests: pd.DataFrame, ve
     for _, v in verdicts.iterrows():
         scale, unit = (100.0, " %") if v.reading == "popping" else (1.0, " nN")
         if v.finding == "E-1":
-            detail = (f"null lower in {v.cases_null_less} of {v.cases} strain x speed cases, higher in "
-                      f"{v.cases_null_more}" + (f"; {v.note}" if v.note else ""))
+            detail = (f"null lower in {int(v.cases_null_less)} of {int(v.cases)} strain x speed cases, "
+                      f"higher in {int(v.cases_null_more)}" + (f"; {v.note}" if v.note else ""))
             place = "-"
         else:
             detail = (f"Spearman {v.spearman_rho:.2f}; R^2 log {v.r2_log:.2f} vs linear {v.r2_linear:.2f}; "
@@ -209,6 +211,11 @@ def to_markdown(runs: pd.DataFrame, stats: pd.DataFrame, tests: pd.DataFrame, ve
                   f"over all {p.n_contractions} contractions, with the damage law acting: wild type "
                   f"{100 * b.mean_wt:.1f} %, null {100 * b.mean_null:.1f} % (p = {_p(b.p_value)}). "
                   "The mechanism figure shows which sarcomeres they are, contraction after contraction.", ""]
+    if "largest_decline" in main.index:
+        d = main.loc["largest_decline"]
+        lines += [f"The experiments' measure is the loss at the last contraction. The deepest loss at any "
+                  f"contraction is wild type {100 * d.mean_wt:.1f} %, null {100 * d.mean_null:.1f} % "
+                  f"(p = {_p(d.p_value)}): panel A of the first figure shows when it happens.", ""]
     for name, caption in (("eccentric_contractions", "Per contraction, wild type vs null"),
                           ("eccentric_content", "Injury against desmin content, per placement"),
                           ("eccentric_mechanism", "Why: where the overstretch goes, contraction after contraction"),
