@@ -7,9 +7,9 @@
 targets: [eccentric]
 eccentric_study:
   enabled: true
-  # 5 x 100, as the global study's screening (docs/model.md G-5): a 10-contraction run at the
-  # paper's 10 x 200 costs ~60 s here (popping sarcomeres set the step size), ~10x more;
-  # set 10 and 200 for the paper's mesh on a cluster (about 7 core-hours)
+  # 5 x 100, as the global study's screening (docs/model.md G-5, E-3): 400 runs in ~25 min
+  # here. A wild-type run at the paper's 10 x 200 costs 66 s (popping sarcomeres set the step
+  # size), ~9x more: set 10 and 200 for the paper's mesh on a cluster (about 5 core-hours)
   n_myofibrils: 5
   n_sarcomeres: 100
   seeds: 10
