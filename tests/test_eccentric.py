@@ -7,6 +7,7 @@ import sys
 import numpy as np
 import pandas as pd
 import pytest
+from invariants import assert_force_balance
 
 import fiber
 from fiber import observables as obs
@@ -88,11 +89,7 @@ def test_force_balance_while_relaxing_with_damaged_sarcomeres(params, fraction):
     solver.set_capacity(capacity)
     solver.start_phase(0.0, x, lce, grips, (-60.0, 60.0), 0.0, 0.05)
     solver.advance_to(0.08)
-    v = solver.velocity
-    tensions = obs.element_tensions(solver.x, v, solver.lce, mesh)
-    left, right = obs.tendon_forces(solver.x, v, solver.grips_at(solver.t), solver.grip_velocity, mesh)
-    assert np.allclose(tensions.sum(axis=0), left.sum(), rtol=1e-6)
-    assert right.sum() == pytest.approx(left.sum(), rel=1e-6)
+    assert_force_balance(solver)
 
 
 def test_capacity_reaches_every_part_of_a_partitioned_fiber(params):

@@ -8,9 +8,9 @@ import json
 
 import numpy as np
 import pytest
+from invariants import assert_force_balance
 
 import fiber
-from fiber import observables as obs
 from fiber.cli import main
 from fiber.desmin import planar_pair_distance
 from fiber.linalg import sparse
@@ -131,11 +131,7 @@ def test_hexagonal_force_balance_through_every_cross_section(solver, active):
                         pcg_rtol=1e-13)
     s.start_phase(0.0, x, lce, grips, (-42.5, 42.5), 0.0 if active else None)
     s.advance_to(0.1)
-    v = s.velocity
-    tensions = obs.element_tensions(s.x, v, s.lce, mesh)
-    left, right = obs.tendon_forces(s.x, v, s.grips_at(s.t), s.grip_velocity, mesh)
-    assert np.allclose(tensions.sum(axis=0), left.sum(), rtol=1e-6)
-    assert right.sum() == pytest.approx(left.sum(), rel=1e-6)
+    assert_force_balance(s)
 
 
 @pytest.mark.parametrize("solver", ["banded", "pcg"])

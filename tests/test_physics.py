@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from invariants import assert_force_balance
 
 import fiber
 from fiber import observables as obs
@@ -34,12 +35,7 @@ def test_force_balance_through_every_cross_section(small_params, active):
     solver = make_integrator("default", mesh, atol_um=1e-6, newton_tol_um=1e-11)
     solver.start_phase(0.0, x, lce, grips, (-42.5, 42.5), 0.0 if active else None)
     solver.advance_to(0.1)
-    v = solver.velocity
-    tensions = obs.element_tensions(solver.x, v, solver.lce, mesh)  # (rows, N)
-    left, right = obs.tendon_forces(solver.x, v, solver.grips_at(solver.t), solver.grip_velocity, mesh)
-    cut_sums = tensions.sum(axis=0)
-    assert np.allclose(cut_sums, left.sum(), rtol=1e-6)
-    assert right.sum() == pytest.approx(left.sum(), rel=1e-6)
+    assert_force_balance(solver)
 
 
 def test_mirror_symmetry_without_noise(short_fixed_end):
