@@ -175,6 +175,10 @@ def test_outputs_per_sample_and_per_contraction(off_and_on, params):
     assert np.allclose(per.max_sl_um.max(), c.max_sl_um)
     assert np.allclose(per.ecm_link_force_nN.max(), c.peak_ecm_link_force_nN)
     assert r.summary["n_contractions"] == 3
+    # the summary lists every contraction's values too
+    assert r.summary["isometric_stress_by_contraction_kPa"] == list(c.isometric_stress_kPa)
+    assert r.summary["peak_ecm_link_force_by_contraction_nN"] == list(c.peak_ecm_link_force_nN)
+    assert r.summary["overstretched_fraction_by_contraction"] == list(c.overstretched_fraction)
 
 
 def test_null_carries_no_link_force(params):

@@ -18,6 +18,11 @@ from .mesh import Mesh
 from .params import Params
 from .protocols import Eccentric, Phase
 
+# per-contraction columns the summary lists in full: (name, unit suffix)
+BY_CONTRACTION = (("isometric_stress", "_kPa"), ("peak_stress", "_kPa"), ("max_sl", "_um"),
+                  ("overstretched_fraction", ""), ("peak_stagger", "_um"),
+                  ("peak_desmin_force", "_nN"), ("peak_ecm_link_force", "_nN"))
+
 
 class ContractionLog:
     """Observables per sample and per contraction; the per-sarcomere active capacity."""
@@ -45,7 +50,7 @@ class ContractionLog:
                     desmin_force_nN=float(f.sum()), ecm_link_force_nN=float(f_ecm.sum()),
                     ecm_link_force_max_nN=float(f_ecm.max()) if f_ecm.size else 0.0)
 
-    def begin_phase(self, phase: Phase, solver, x: np.ndarray) -> None:
+    def begin_phase(self, phase: Phase, solver) -> None:
         """Close the previous contraction (applying the damage law) when a new one starts."""
         if phase.contraction == self.current:
             return
@@ -58,7 +63,7 @@ class ContractionLog:
                           peak_ecm_link_force_nN=0.0, peak_ecm_link_force_max_nN=0.0)
         self._longest = np.zeros(self.capacity.size)
 
-    def sample(self, phase: Phase, x: np.ndarray, row: dict) -> None:
+    def sample(self, phase: Phase, row: dict) -> None:
         """Fold one sample (its time-series ``row``, already observed) into its contraction."""
         c = self._open
         if c is None or phase.contraction != self.current:
@@ -115,4 +120,7 @@ class ContractionLog:
             desmin_load_first_nN=float(first.peak_desmin_force_nN),
             ecm_link_load_first_nN=float(first.peak_ecm_link_force_nN),
             ecm_link_load_max_first_nN=float(first.peak_ecm_link_force_max_nN),
+            # and every contraction's values, first to last (the contractions table in short)
+            **{f"{name}_by_contraction{unit}": [float(v) for v in t[f"{name}{unit}"]]
+               for name, unit in BY_CONTRACTION},
         )

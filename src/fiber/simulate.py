@@ -88,7 +88,7 @@ def simulate(protocol: PassiveStretch | FixedEnd | Eccentric, params: Params | N
         elif phase.stimulation == "off":
             t_on = t_off = None
         if contractions is not None:
-            contractions.begin_phase(phase, solver, x)
+            contractions.begin_phase(phase, solver)
         solver.start_phase(t, x, lce, grips, phase.grip_velocity_um_per_s, t_on, t_off)
         if phase.stimulation == "start":
             recorder.activation_start = t
@@ -106,7 +106,7 @@ def simulate(protocol: PassiveStretch | FixedEnd | Eccentric, params: Params | N
                                   solver.grip_velocity, bool(phase.stagger_at[k]),
                                   bool(phase.trace_at[k]))
             if contractions is not None:
-                contractions.sample(phase, xs, row)
+                contractions.sample(phase, row)
             if bar:
                 bar(t_sample)
         t, x, lce, grips = solver.t, solver.x, solver.lce, solver.grips_at(solver.t)
