@@ -96,13 +96,15 @@ class EccentricStudy:
         bad = [p for p in self.placements if p not in PLACEMENTS]
         if bad:
             raise DesignError(f"{KEY}.placements", f"unknown {bad}; allowed: {', '.join(PLACEMENTS)}")
-        for key, values, lo, hi in (("strains", self.strains, 0.0, 0.6),
-                                    ("speeds_L_per_s", self.speeds, 0.0, 10.0),
-                                    ("fractions", self.fractions, 0.0, 1.0),
-                                    ("damage_controls", self.controls, -1e-12, 1.0)):
-            out = [v for v in values if not lo < v <= hi]
+        # partial contents only: 0 and 1 are the null and wild type every series already has
+        for key, values, ok, allowed in (
+                ("strains", self.strains, lambda v: 0 < v <= 0.6, "(0, 0.6]"),
+                ("speeds_L_per_s", self.speeds, lambda v: 0 < v <= 10, "(0, 10]"),
+                ("fractions", self.fractions, lambda v: 0 < v < 1, "(0, 1)"),
+                ("damage_controls", self.controls, lambda v: 0 <= v <= 1, "[0, 1]")):
+            out = [v for v in values if not ok(v)]
             if out:
-                raise DesignError(f"{KEY}.{key}", f"values {out} outside ({lo:g}, {hi:g}]")
+                raise DesignError(f"{KEY}.{key}", f"values {out} outside {allowed}")
         for strain in self.strains:  # the stretched fiber's SL limit
             try:
                 Eccentric(**{**self.protocol.model_dump(), "strain": strain})
