@@ -79,8 +79,8 @@ def assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mes
             elif q0 >= 0:
                 q = q0 + e
                 lce[q], f, df = solve_contractile(
-                    length, lce_hist[q], h, p_act * mesh.ce_capacity[q], mesh.s, mesh.lt_x, mesh.lt_y, mesh.vmax,
-                    mesh.hill_a, mesh.g_max, mesh.kappa, lce[q])
+                    length, lce_hist[q], h, p_act * mesh.ce_capacity[q], mesh.s, mesh.lt_x,
+                    mesh.lt_y, mesh.vmax, mesh.hill_a, mesh.g_max, mesh.kappa, lce[q])
                 t += f
                 kt += df
             res[a] += t
@@ -150,8 +150,8 @@ def update_contractile(x, lce_hist, h, p_act, mesh, lce):
                 lce[q] = length
                 continue
             lce[q] = solve_contractile(
-                length, lce_hist[q], h, p_act * mesh.ce_capacity[q], mesh.s, mesh.lt_x, mesh.lt_y, mesh.vmax,
-                mesh.hill_a, mesh.g_max, mesh.kappa, lce[q])[0]
+                length, lce_hist[q], h, p_act * mesh.ce_capacity[q], mesh.s, mesh.lt_x, mesh.lt_y,
+                mesh.vmax, mesh.hill_a, mesh.g_max, mesh.kappa, lce[q])[0]
 
 
 @njit(**_JIT)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .constitutive import desmin_extension_curve
 from .mesh import Mesh
 
 
@@ -63,8 +64,7 @@ def link_forces(x: np.ndarray, mesh: Mesh) -> np.ndarray:
     """Longitudinal force each desmin link transmits between its two rows [nN] (Eq 1: the
     component along the fiber of the filament's tension; positive when b is ahead of a)."""
     links = mesh.links
-    d = x[links.b] - x[links.a] - links.offset
-    return links.k * d * (1.0 - links.rest / np.sqrt(links.rest ** 2 + d ** 2))
+    return links.k * desmin_extension_curve(x[links.b] - x[links.a] - links.offset, links.rest)
 
 
 def ecm_links(mesh: Mesh) -> np.ndarray:

@@ -32,6 +32,13 @@ class _Protocol(BaseModel):
             raise ParameterError.from_pydantic(exc, "protocol") from None
 
 
+def _check_activation_length(protocol) -> None:
+    """An activated protocol stretches to its activation SL, never shortens to it."""
+    if protocol.sl_activation_um < protocol.sl_start_um:
+        raise ValueError(f"sl_activation_um ({protocol.sl_activation_um}) must be >= "
+                         f"sl_start_um ({protocol.sl_start_um})")
+
+
 class PassiveStretch(_Protocol):
     """Grips move apart at constant speed from ``sl_start_um`` to ``sl_end_um`` (Fig 4)."""
 
@@ -57,9 +64,7 @@ class FixedEnd(_Protocol):
 
     @model_validator(mode="after")
     def _check(self):
-        if self.sl_activation_um < self.sl_start_um:
-            raise ValueError(
-                f"sl_activation_um ({self.sl_activation_um}) must be >= sl_start_um ({self.sl_start_um})")
+        _check_activation_length(self)
         if self.stagger_interval_s < self.sample_interval_s:
             raise ValueError("stagger_interval_s must be >= sample_interval_s")
         return self
@@ -72,10 +77,10 @@ class Eccentric(_Protocol):
     isometrically for ``isometric_s``, lengthen the active fiber by ``strain`` of its starting
     length at ``speed_L_per_s``, hold for ``hold_s``, stop stimulating and relax for
     ``relax_s`` at the stretched length, return passively at the same speed and rest for
-    ``rest_s`` (also before the first, not after the last). With ``damage_fraction`` > 0 a sarcomere stretched beyond
-    ``damage_sl_um`` during a contraction loses that fraction of its remaining active capacity
-    for the rest of the protocol (Morgan's popping-sarcomere hypothesis, M-22); the default 0
-    leaves every contraction alike.
+    ``rest_s`` (also before the first, not after the last). With ``damage_fraction`` > 0 a
+    sarcomere stretched beyond ``damage_sl_um`` during a contraction loses that fraction of its
+    remaining active capacity for the rest of the protocol (Morgan's popping-sarcomere
+    hypothesis, M-22); the default 0 leaves every contraction alike.
     """
 
     kind: Literal["eccentric"] = "eccentric"
@@ -106,9 +111,7 @@ class Eccentric(_Protocol):
 
     @model_validator(mode="after")
     def _check(self):
-        if self.sl_activation_um < self.sl_start_um:
-            raise ValueError(
-                f"sl_activation_um ({self.sl_activation_um}) must be >= sl_start_um ({self.sl_start_um})")
+        _check_activation_length(self)
         if self.sl_activation_um * (1 + self.strain) >= 6.0:
             raise ValueError(
                 f"sl_activation_um x (1 + strain) = {self.sl_activation_um * (1 + self.strain):.3g} um: "

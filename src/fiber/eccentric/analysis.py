@@ -85,11 +85,10 @@ def stretch_lengths(study: EccentricStudy) -> pd.DataFrame:
                 p.strain, p.speed_L_per_s, p.damage_fraction):
             continue
         for path, spec in study.batches()[cond.batch]:
-            ts = pd.read_parquet(path, columns=["table", "t_s", "phase", "contraction"],
-                                 filters=[("table", "==", "time_series")])
+            both = pd.read_parquet(path, columns=["table", "t_s", "phase", "contraction", "sarcomere", "sl_um"],
+                                   filters=[("table", "in", ["time_series", "sl_trace"])])
+            ts, tr = (both[both.table == name] for name in ("time_series", "sl_trace"))
             ends = ts[ts.phase == "lengthening"].groupby("contraction").t_s.max()
-            tr = pd.read_parquet(path, columns=["table", "t_s", "sarcomere", "sl_um"],
-                                 filters=[("table", "==", "sl_trace")])
             for k, t_end in ends.items():
                 at = tr[np.isclose(tr.t_s, t_end, rtol=0, atol=1e-9)]
                 out.append(pd.DataFrame(dict(condition=cond.label, seed=spec.seed, contraction=int(k),

@@ -183,7 +183,8 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
     times, positions and CE lengths and is updated in place. With ``exact`` the steps end
     exactly at ``t_stop`` (a phase end), otherwise at the first step past it (a sample time,
     read by dense output). ``stats`` counts steps, rejections, Newton and PCG iterations;
-    ``t_on``/``t_off`` bound the stimulation (:func:`~fiber.kernels.drive`, NaN for none). Returns ``(nh, h, code)``: ``DONE``, or ``UNDERFLOW`` /
+    ``t_on``/``t_off`` bound the stimulation (:func:`~fiber.kernels.drive`, NaN for none).
+    Returns ``(nh, h, code)``: ``DONE``, or ``UNDERFLOW`` /
     ``BAD_STATE`` with ``fail = (time, node, reason)`` of the attempt that stops the run.
     """
     n = hx.shape[1]
