@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import numpy as np
@@ -122,13 +121,9 @@ def test_e2_asks_for_a_rise_that_saturates(curve, verdict):
 # ------------------------------------------------------------------ the workflow
 @pytest.mark.slow
 def test_eccentric_smoke_workflow(tmp_path):
-    from test_workflow import _copy_repo, _dry_jobs, _snakemake
+    from test_workflow import _dry_jobs, _smoke_run
 
-    repo = _copy_repo(tmp_path / "repo")
-    t0 = time.perf_counter()
-    proc = _snakemake(repo, "-j2", "--configfile", "config/eccentric_smoke.yaml")
-    assert proc.returncode == 0, proc.stderr[-5000:]
-    assert time.perf_counter() - t0 < 300
+    repo = _smoke_run(tmp_path, "config/eccentric_smoke.yaml")
     page = (repo / "results/eccentric.md").read_text()
     for finding in ("E-1", "E-2"):
         assert f"| {finding} |" in page

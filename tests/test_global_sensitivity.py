@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 from pathlib import Path
 
 import numpy as np
@@ -315,13 +314,9 @@ def test_the_surrogate_finds_a_set_meeting_a_target_the_samples_bracket():
 
 @pytest.mark.slow
 def test_global_smoke_workflow_and_its_reruns(tmp_path):
-    from test_workflow import _copy_repo, _dry_jobs, _snakemake
+    from test_workflow import _dry_jobs, _smoke_run
 
-    repo = _copy_repo(tmp_path / "repo")
-    t0 = time.perf_counter()
-    proc = _snakemake(repo, "-j2", "--configfile", "config/global_smoke.yaml")
-    assert proc.returncode == 0, proc.stderr[-5000:]
-    assert time.perf_counter() - t0 < 300
+    repo = _smoke_run(tmp_path, "config/global_smoke.yaml")
     cfg = yaml.safe_load((repo / "config" / "global_smoke.yaml").read_text())["global_sensitivity"]
     k = len(cfg["factors"])
     points = pd.read_parquet(repo / "results/global/morris_points.parquet")

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import numpy as np
@@ -149,13 +148,9 @@ def test_c3_needs_direction_everywhere_and_the_same_placement_order():
 
 @pytest.mark.slow
 def test_scale_smoke_workflow(tmp_path):
-    from test_workflow import _copy_repo, _dry_jobs, _snakemake
+    from test_workflow import _dry_jobs, _smoke_run
 
-    repo = _copy_repo(tmp_path / "repo")
-    t0 = time.perf_counter()
-    proc = _snakemake(repo, "-j2", "--configfile", "config/scale_smoke.yaml")
-    assert proc.returncode == 0, proc.stderr[-5000:]
-    assert time.perf_counter() - t0 < 300
+    repo = _smoke_run(tmp_path, "config/scale_smoke.yaml")
     page = (repo / "results/scale.md").read_text()
     for claim in ("C1", "C2", "C3"):
         assert f"| {claim} |" in page

@@ -52,6 +52,17 @@ def _snakemake(cwd: Path, *args: str, timeout: float = 600) -> subprocess.Comple
                           timeout=timeout, env=_env(cwd))
 
 
+def _smoke_run(tmp_path: Path, configfile: str, limit_s: float = 300) -> Path:
+    """A copy of the repository in which ``snakemake -j2 --configfile configfile`` succeeded
+    within ``limit_s`` seconds (the studies' smoke tests)."""
+    repo = _copy_repo(tmp_path / "repo")
+    t0 = time.perf_counter()
+    proc = _snakemake(repo, "-j2", "--configfile", configfile)
+    assert proc.returncode == 0, proc.stderr[-5000:]
+    assert time.perf_counter() - t0 < limit_s
+    return repo
+
+
 def _dry_jobs(cwd: Path, configfile: str) -> list[tuple[str, list[str]]]:
     """(rule, outputs) of every job a dry run would execute."""
     proc = _snakemake(cwd, "-n", "-j1", "--configfile", configfile)
