@@ -9,7 +9,7 @@ protocols:
     activation_duration_s: 0.3
 global_sensitivity:
   enabled: true
-  factors: [desmin_modulus_MPa, ecm_stress_at_slmax_kPa, placement_sd_links, ecm_model]
+  factors: [desmin_spring_nN_per_um, ecm_modulus_at_3um_MPa, placement_sd_links, ecm_model]
   seeds: 2
   morris:
     trajectories: 2

@@ -11,11 +11,11 @@ import pytest
 import yaml
 
 import fiber
+from fiber import constitutive, validation
 from fiber.design import DesignError
 from fiber.errors import SimulationError
 from fiber.global_sensitivity import FACTORS, OUTPUTS, GlobalStudy, analysis, evaluate
 from fiber.global_sensitivity import factors as ff
-from fiber.parameter_sets.meyer2010 import PLAUSIBLE_RANGES
 from fiber.plausibility import parameter_warnings
 
 REPO = Path(__file__).resolve().parents[1]
@@ -36,19 +36,16 @@ def test_every_factor_stays_inside_its_plausible_range(f):
     for u in (0.0, 1 / 3, 0.5, 2 / 3, 1.0):
         over = f.overrides(u, base)
         params = base.replace(**over)
-        assert not parameter_warnings(params), (f.name, u, over)
-        for name, value in over.items():
-            if name in PLAUSIBLE_RANGES:
-                lo, hi, _ = PLAUSIBLE_RANGES[name]
-                assert lo <= value <= hi
+        # every constant in range, bar one whose range a reading supersedes (whole points: below)
+        assert {w.split(" = ")[0].split()[-1] for w in parameter_warnings(params)} <= ff.SUPERSEDED, over
 
 
 def test_factor_scales_map_the_unit_interval_as_documented():
     base = fiber.Params()
-    log = ff.factor("desmin_modulus_MPa")
-    assert log.overrides(0.0, base) == {"desmin_modulus_MPa": 1.0}
-    assert log.overrides(1.0, base) == {"desmin_modulus_MPa": 20.0}
-    assert log.overrides(0.5, base)["desmin_modulus_MPa"] == pytest.approx(math.sqrt(20.0), rel=1e-5)
+    log = ff.factor("tendon_length_um")
+    assert log.overrides(0.0, base) == {"tendon_length_um": 1.0}
+    assert log.overrides(1.0, base) == {"tendon_length_um": 100.0}
+    assert log.overrides(0.5, base)["tendon_length_um"] == pytest.approx(10.0, rel=1e-5)
     lin = ff.factor("lambda_variation")
     assert lin.overrides(0.5, base) == {"lambda_variation": 0.05}
     width = ff.factor("lt_peak_width").overrides(1.0, base)
@@ -67,19 +64,47 @@ def test_factor_scales_map_the_unit_interval_as_documented():
         log.overrides(1.5, base)
 
 
+def test_reading_factors_set_their_constant_to_give_the_sampled_reading():
+    """Every point has its readings where the sample puts them, whatever the other factors
+    (the reading is proportional to its field, which this checks), and the constants a
+    reading replaces are not factors themselves."""
+    base = fiber.Params().replace(n_myofibrils=10, n_sarcomeres=200)
+    readings = {c.name: c for c in validation.CHOICES}
+    rng = np.random.default_rng(3)
+    for _ in range(40):
+        u = rng.random(len(FACTORS))
+        params = base.replace(**ff.point_overrides(FACTORS, u, base))
+        for f, x in zip(FACTORS, u):
+            if f.field:
+                want = f.low * (f.high / f.low) ** x if f.scale == "log" else f.low + x * (f.high - f.low)
+                assert readings[f.name].value(params) == pytest.approx(want, rel=1e-5), f.name
+        assert all(c.low * (1 - 1e-5) <= c.value(params) <= c.high * (1 + 1e-5) for c in validation.CHOICES)
+    assert {f.name for f in FACTORS}.isdisjoint(ff.SET_BY_READINGS)
+    assert {f.name for f in FACTORS if f.group == "reading"} == set(readings)
+    # Eq 3's m drops out once the passive stress at 3 um is fixed, which is why it is no factor
+    stiff = base.replace(passive_m_um=4.0)
+    at = {f.name: f for f in FACTORS}["passive_stress_at_3um_kPa"]
+    a = base.replace(**at.overrides(0.5, base))
+    b = stiff.replace(**at.overrides(0.5, stiff))
+    for sl in (2.0, 3.0, 4.0, 5.0):
+        pa, pb = (constitutive.passive_tension(sl, q.passive_stress_at_m_kPa, q.passive_m_um,
+                                               q.passive_lambda_um)[0] for q in (a, b))
+        assert pa == pytest.approx(pb, rel=1e-5)
+
+
 def test_unknown_factor_names_are_refused_with_the_known_ones():
     with pytest.raises(KeyError, match="known: myofibril_spacing_nm"):
-        ff.select(["desmin_modulus_MPa", "no_such_constant"])
+        ff.select(["desmin_spring_nN_per_um", "no_such_constant"])
 
 
 # ------------------------------------------------------------------ the design object
 
 @pytest.mark.parametrize("block, key", [
-    ({"factors": ["desmin_modulus_MPa", "bogus"]}, "global_sensitivity.factors"),
-    ({"factors": ["desmin_modulus_MPa"]}, "global_sensitivity.factors"),
+    ({"factors": ["desmin_spring_nN_per_um", "bogus"]}, "global_sensitivity.factors"),
+    ({"factors": ["desmin_spring_nN_per_um"]}, "global_sensitivity.factors"),
     ({"sobol": {"base_samples": 12}}, "global_sensitivity.sobol.base_samples"),
-    ({"sobol": {"factors": ["nope", "desmin_modulus_MPa"]}}, "global_sensitivity.sobol.factors"),
-    ({"factors": ["desmin_modulus_MPa", "ecm_model"], "sobol": {"n_factors": 3}},
+    ({"sobol": {"factors": ["nope", "desmin_spring_nN_per_um"]}}, "global_sensitivity.sobol.factors"),
+    ({"factors": ["desmin_spring_nN_per_um", "ecm_model"], "sobol": {"n_factors": 3}},
      "global_sensitivity.sobol.n_factors"),
 ])
 def test_bad_study_config_names_its_key(block, key):
@@ -103,10 +128,13 @@ def test_points_are_the_salib_sample_and_deterministic():
     # a Morris trajectory moves one factor per step
     steps = np.abs(np.diff(np.array([p.unit for p in pts[: len(FACTORS) + 1]]), axis=0))
     assert ((steps > 0).sum(axis=1) == 1).all()
-    # every point is a valid, plausible parameter set
-    for p in pts:
-        assert not parameter_warnings(fiber.Params.create(**p.overrides))
-    sobol = study.points("sobol", selected=["desmin_modulus_MPa", "ecm_stress_at_slmax_kPa"])
+    # every point is a valid parameter set, its readings where the sample puts them; most are
+    # plausible as a whole (the desmin modulus, set by the spring and the spacing, can leave 1-20 MPa)
+    sets = [fiber.Params.create(**p.overrides) for p in pts]
+    assert np.mean([ff.plausible(q) for q in sets]) > 0.75
+    assert all({w.split(" = ")[0].split()[-1] for w in parameter_warnings(q)}
+               <= ff.SUPERSEDED | {"desmin_modulus_MPa"} for q in sets)
+    sobol = study.points("sobol", selected=["desmin_spring_nN_per_um", "ecm_modulus_at_3um_MPa"])
     assert len(sobol) == 16 * 4
     assert {k for p in sobol for k in p.overrides} <= {"desmin_modulus_MPa", "ecm_stress_at_slmax_kPa"}
 
@@ -151,14 +179,14 @@ def test_a_failed_run_gives_nan_outputs_and_names_the_run(monkeypatch):
     monkeypatch.setattr(evaluate, "run_one", failing)
     r = evaluate.evaluate_point(TINY, [1], FE, PS)
     assert "fixed-end run, desmin 0.5 central, seed 1" in r.error and "element length" in r.error
-    readings = {"ecm_modulus_at_activation_MPa", "readings_plausible"}
+    readings = {"ecm_modulus_at_activation_MPa", "plausible"}
     assert all(math.isnan(v) for k, v in r.outputs.items() if k not in readings)
-    assert r.outputs["readings_plausible"] == 1.0
+    assert r.outputs["plausible"] == 1.0
     assert all(v is None for v in r.verdicts.values())
 
 
 def test_point_file_round_trip_and_no_temporary_left(tmp_path):
-    c = _config(factors=["desmin_modulus_MPa", "placement_sd_links"])
+    c = _config(factors=["desmin_spring_nN_per_um", "placement_sd_links"])
     c["model"] = dict(TINY)
     study = GlobalStudy(c, out_dir=str(tmp_path))
     pt = study.points("morris")[0]
@@ -171,7 +199,7 @@ def test_point_file_round_trip_and_no_temporary_left(tmp_path):
     m = study.read_point(path)
     assert m["overrides"] == pt.overrides and m["unit"] == list(pt.unit)
     table = analysis.collect(study, "morris")
-    assert table.loc[0, "u_desmin_modulus_MPa"] == pt.unit[0]
+    assert table.loc[0, "u_desmin_spring_nN_per_um"] == pt.unit[0]
     # the analyses use the restored stress, attenuation x deficit, in % of wild type
     assert table.loc[0, "restored_ecm_1"] == pytest.approx(table.loc[0, "att_ecm_1"] * table.loc[0, "deficit_percent"] / 100)
     assert table.loc[0, "pass_12"] == 1.0 and table.loc[0, "error"] == ""
@@ -195,39 +223,39 @@ def _synthetic(study, stage, selected=None):
 
 
 def test_morris_ranks_factors_by_their_effect_and_selects_the_leaders():
-    c = _config(factors=["desmin_modulus_MPa", "ecm_stress_at_slmax_kPa", "placement_sd_links"],
+    c = _config(factors=["desmin_spring_nN_per_um", "tendon_length_um", "placement_sd_links"],
                 morris={"trajectories": 8}, sobol={"n_factors": 2})
     study = GlobalStudy(c)
     res = analysis.analyze(study, "morris", _synthetic(study, "morris"))
     d = res[res["output"] == "deficit_percent"].set_index("factor")
-    assert d.loc["desmin_modulus_MPa", "mu_star"] == pytest.approx(10, rel=1e-9)
-    assert d.loc["ecm_stress_at_slmax_kPa", "mu_star"] == pytest.approx(2, rel=1e-9)
+    assert d.loc["desmin_spring_nN_per_um", "mu_star"] == pytest.approx(10, rel=1e-9)
+    assert d.loc["tendon_length_um", "mu_star"] == pytest.approx(2, rel=1e-9)
     assert d.loc["placement_sd_links", "mu_star"] == 0
     assert d["sigma"].max() == pytest.approx(0, abs=1e-9)  # linear: no spread of the effects
     inter = res[res["output"] == "wt_stress_kPa"].set_index("factor")
-    assert inter.loc["desmin_modulus_MPa", "sigma"] > 0
-    assert analysis.select_factors(study, res) == ["desmin_modulus_MPa", "ecm_stress_at_slmax_kPa"]
+    assert inter.loc["desmin_spring_nN_per_um", "sigma"] > 0
+    assert analysis.select_factors(study, res) == ["desmin_spring_nN_per_um", "tendon_length_um"]
 
 
 def test_morris_leaves_out_trajectories_with_a_failed_point():
-    c = _config(factors=["desmin_modulus_MPa", "ecm_stress_at_slmax_kPa"], morris={"trajectories": 6})
+    c = _config(factors=["desmin_spring_nN_per_um", "tendon_length_um"], morris={"trajectories": 6})
     study = GlobalStudy(c)
     table = _synthetic(study, "morris")
     table.loc[4, "deficit_percent"] = np.nan  # in the second trajectory (3 points each)
     res = analysis.analyze(study, "morris", table, outputs=["deficit_percent"])
     assert (res["trajectories"] == 5).all()
-    assert res.set_index("factor").loc["desmin_modulus_MPa", "mu_star"] == pytest.approx(10)
+    assert res.set_index("factor").loc["desmin_spring_nN_per_um", "mu_star"] == pytest.approx(10)
 
 
 def test_sobol_indices_of_an_additive_function():
-    c = _config(factors=["desmin_modulus_MPa", "ecm_stress_at_slmax_kPa"],
-                sobol={"base_samples": 256, "factors": ["desmin_modulus_MPa", "ecm_stress_at_slmax_kPa"]})
+    c = _config(factors=["desmin_spring_nN_per_um", "tendon_length_um"],
+                sobol={"base_samples": 256, "factors": ["desmin_spring_nN_per_um", "tendon_length_um"]})
     study = GlobalStudy(c)
     res = analysis.analyze(study, "sobol", _synthetic(study, "sobol"), outputs=["deficit_percent"])
     s = res.set_index("factor")
     # variances 100/12 and 4/12: S1 = ST = 25/26 and 1/26
-    assert s.loc["desmin_modulus_MPa", "S1"] == pytest.approx(25 / 26, abs=0.05)
-    assert s.loc["ecm_stress_at_slmax_kPa", "ST"] == pytest.approx(1 / 26, abs=0.02)
+    assert s.loc["desmin_spring_nN_per_um", "S1"] == pytest.approx(25 / 26, abs=0.05)
+    assert s.loc["tendon_length_um", "ST"] == pytest.approx(1 / 26, abs=0.02)
     assert (s["ST_conf"] > 0).all()
 
 
@@ -245,12 +273,20 @@ def test_violation_is_zero_exactly_inside_every_target_interval():
     assert float(cal.violation({**inside, "passive_sl_cv_percent": 3.0})) == pytest.approx(1.0)
 
 
-def test_derived_readings_are_zero_for_the_default_and_grow_outside_their_ranges():
+def test_implausibility_is_zero_exactly_for_plausible_sets_and_grows_outside_the_ranges():
     from fiber.global_sensitivity import calibration as cal
 
-    assert cal.reading_violation(fiber.Params()) == 0.0
+    default = fiber.Params()
+    assert cal.implausibility(default) == 0.0 and ff.plausible(default)
     # 50 nm of SE extension is a plausible constant (P-2) but not a plausible reading (4-12 nm)
-    assert cal.reading_violation(fiber.Params(se_extension_at_p0_um=0.05)) == pytest.approx(50 / 12 - 1)
+    se = fiber.Params(se_extension_at_p0_um=0.05)
+    assert cal.implausibility(se) == pytest.approx(50 / 12 - 1) and not ff.plausible(se)
+    # a constant no reading supersedes counts with its own range (desmin modulus 1-20 MPa) ...
+    stiff = default.replace(desmin_modulus_MPa=30.0, myofibril_spacing_nm=50.0)  # spring in range
+    assert cal.implausibility(stiff) == pytest.approx(0.5) and not ff.plausible(stiff)
+    # ... one a reading supersedes does not: p far above its P-2 range with the 3 um reading kept
+    late = default.replace(passive_m_um=6.5, passive_stress_at_m_kPa=370.0 * math.exp(2.0))
+    assert cal.implausibility(late) == 0.0 and ff.plausible(late)
 
 
 def test_candidates_are_the_plausible_points_passing_the_most():
@@ -259,11 +295,11 @@ def test_candidates_are_the_plausible_points_passing_the_most():
     inside = {"deficit_percent": 20.0, "att_ecm_1": 40.0, "att_random_1": 10.0, "att_central_1": 0.0,
               "att_ecm_50": 97.0, "att_random_50": 88.0, "att_central_90": 90.0, "att_interfaces": 95.0,
               "passive_sl_cv_percent": 1.0}
-    rows = [dict(inside, point=0, stage="morris", error="", readings_plausible=0.0, n_pass=9.0, set_desmin_modulus_MPa=20.0),
-            dict(inside, point=1, stage="morris", error="", readings_plausible=1.0, n_pass=7.0, set_desmin_modulus_MPa=5.0),
-            dict(inside, point=2, stage="sobol", error="", readings_plausible=1.0, n_pass=7.0, set_desmin_modulus_MPa=6.0,
+    rows = [dict(inside, point=0, stage="morris", error="", plausible=0.0, n_pass=9.0, set_desmin_modulus_MPa=20.0),
+            dict(inside, point=1, stage="morris", error="", plausible=1.0, n_pass=7.0, set_desmin_modulus_MPa=5.0),
+            dict(inside, point=2, stage="sobol", error="", plausible=1.0, n_pass=7.0, set_desmin_modulus_MPa=6.0,
                  deficit_percent=5.0),
-            dict(inside, point=3, stage="sobol", error="boom", readings_plausible=1.0, n_pass=math.nan)]
+            dict(inside, point=3, stage="sobol", error="boom", plausible=1.0, n_pass=math.nan)]
     got = cal.candidates(pd.DataFrame(rows), n=2)
     # point 0 passes more but its readings are implausible; of the two 7s the nearer to target first
     assert [c["name"] for c in got] == ["morris 1", "sobol 2"]
@@ -292,21 +328,22 @@ def test_the_surrogate_finds_a_set_meeting_a_target_the_samples_bracket():
     put it inside 10-30 % and say so in its prediction."""
     from fiber.global_sensitivity import calibration as cal
 
-    c = _config(factors=["desmin_modulus_MPa", "ecm_stress_at_slmax_kPa"], morris={"trajectories": 10})
+    c = _config(factors=["desmin_spring_nN_per_um", "tendon_length_um"], morris={"trajectories": 10})
     study = GlobalStudy(c)
-    table = _synthetic(study, "morris").assign(error="", readings_plausible=1.0)
-    u = table["u_desmin_modulus_MPa"]
+    table = _synthetic(study, "morris").assign(error="", plausible=1.0)
+    u = table["u_desmin_spring_nN_per_um"]
     table["deficit_percent"] = 40.0 * u                      # 10-30 % for u in 0.25-0.75
     for out, good in (("att_ecm_1", 40.0), ("att_random_1", 10.0), ("att_central_1", 0.0), ("att_ecm_50", 97.0),
                       ("att_random_50", 88.0), ("att_central_90", 90.0), ("att_interfaces", 95.0),
                       ("passive_sl_cv_percent", 1.0)):
         table[out] = good
-    prop = cal.propose(study, table, ["desmin_modulus_MPa", "ecm_stress_at_slmax_kPa"])
+    prop = cal.propose(study, table, ["desmin_spring_nN_per_um", "tendon_length_um"])
     assert prop["predicted_violation"] == pytest.approx(0.0, abs=1e-6)
     assert 10.0 <= prop["predicted"]["deficit_percent"] <= 30.0
     assert 0.2 <= prop["unit"][0] <= 0.8
-    lo, hi = 1.0, 20.0
-    assert lo <= prop["overrides"]["desmin_modulus_MPa"] <= hi
+    # the reading is set through the desmin modulus: 10-62 nN/um at the default diameter
+    k = fiber.Params.create(**{**fiber.Params().model_dump(), **prop["overrides"]}).derived().k_desmin_nN_per_um
+    assert 10.0 * (1 - 1e-5) <= k <= 62.0 * (1 + 1e-5)
     assert prop["loo_rmse"]["deficit_percent"] < 1.0
 
 

@@ -297,6 +297,8 @@ class Choice:
     low: float
     high: float
     basis: str
+    name: str = ""   # identifier as a factor of the global study (fiber.global_sensitivity, G-1)
+    field: str = ""  # the Params field the reading is proportional to, through which it is set
 
 
 ACTIVATION_SL_UM = FixedEnd().sl_activation_um  # the paper's fixed-end activation length
@@ -307,15 +309,17 @@ CHOICES: tuple[Choice, ...] = (
            "basement membrane and sarcolemma moduli reported in the literature. Reading 743 kPa as "
            "the stress at the end of the passive stretch (5 um) gives 0.6 MPa, which is below this "
            "range as the paper says its value is, but cannot produce the paper's deficit "
-           "(docs/calibration.md)"),
+           "(docs/calibration.md)", "ecm_modulus_at_3um_MPa", "ecm_stress_at_slmax_kPa"),
     Choice("myofibril passive stress at SL 3 um (M-5)", "kPa",
            lambda p: passive_tension(ACTIVATION_SL_UM, p.passive_stress_at_m_kPa, p.passive_m_um,
                                      p.passive_lambda_um)[0],
-           2.0, 10.0, "mouse single fibers carry a few kPa at 3 um"),
+           2.0, 10.0, "mouse single fibers carry a few kPa at 3 um", "passive_stress_at_3um_kPa",
+           "passive_stress_at_m_kPa"),
     Choice("SE extension at P0 (M-4)", "nm", lambda p: 1e3 * p.se_extension_at_p0_um, 4.0, 12.0,
-           "cross-bridge and filament compliance, 2-6 nm per half-sarcomere"),
+           "cross-bridge and filament compliance, 2-6 nm per half-sarcomere", "se_extension_at_p0_nm",
+           "se_extension_at_p0_um"),
     Choice("desmin spring constant (M-10)", "nN/um", lambda p: p.derived().k_desmin_nN_per_um, 10.0, 62.0,
-           "one filament, 3.7-15 MPa, 8-12 nm diameter"),
+           "one filament, 3.7-15 MPa, 8-12 nm diameter", "desmin_spring_nN_per_um", "desmin_modulus_MPa"),
 )
 
 

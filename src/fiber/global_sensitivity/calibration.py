@@ -1,11 +1,11 @@
 """Joint calibration on top of the global study: where in the plausible space do most findings pass?
 
 Three steps, all inside the plausible ranges (every factor's range is plausible by
-construction; ``readings_plausible`` also requires the derived readings of
-``fiber.validation.CHOICES``, e.g. the ECM modulus at the activation SL):
+construction, and the readings of ``fiber.validation.CHOICES`` are factors; a point is
+``plausible`` when the constants they set are in range too, :func:`.factors.plausible`):
 
 1. **Sampled**: over every simulated point (screening and Sobol stage), each finding's pass
-   rate (also where the derived readings are plausible), the best value of its metric reachable
+   rate (also over the plausible points), the best value of its metric reachable
    alone, and the point that passes the most findings together (:func:`sampled`).
 2. **Surrogate**: a smooth radial-basis surrogate (scipy's ``RBFInterpolator``) of every
    continuous metric over the Sobol factors, fitted to all points (the other factors vary in
@@ -13,7 +13,7 @@ construction; ``readings_plausible`` also requires the derived readings of
    then minimises the summed violation of the findings' target intervals over those factors,
    the others at their defaults, with a steep penalty on derived readings outside their
    ranges (:func:`propose`).
-3. **Check**: the proposed set and the sampled points with plausible readings that pass the most
+3. **Check**: the proposed set and the plausible sampled points that pass the most
    findings (:func:`candidates`) are simulated like any point, with more seeds, and compared
    with the default set at the same seeds (the workflow's ``global_calibration`` rule).
 
@@ -31,9 +31,10 @@ import numpy as np
 import pandas as pd
 
 from .. import validation
+from ..parameter_sets.meyer2010 import PLAUSIBLE_RANGES
 from ..params import Params
 from .evaluate import FINDINGS
-from .factors import select
+from .factors import SUPERSEDED, point_overrides, select
 from .study import GlobalStudy
 
 # finding -> (output, low, high) intervals it needs, as fiber.validation judges them
@@ -61,10 +62,10 @@ def violation(values: pd.DataFrame | dict[str, Any], findings: Sequence[str] = t
 
 def sampled(points: pd.DataFrame) -> dict[str, Any]:
     """Per finding over the simulated points (every constant in range): pass rate, pass rate
-    where the derived readings are plausible too, best metric alone, and the point passing the
+    over the plausible points, best metric alone, and the point passing the
     most findings together."""
     ok = points[points["error"] == ""]
-    plausible = ok["readings_plausible"] == 1.0
+    plausible = ok["plausible"] == 1.0
     rows = []
     for fid in FINDINGS:
         v = ok[f"pass_{fid}"].dropna()
@@ -78,7 +79,7 @@ def sampled(points: pd.DataFrame) -> dict[str, Any]:
             best = ok.iloc[int(np.nanargmin(dist))]
             row["best_violation"] = float(np.nanmin(dist))
             row["best_point"] = f"{best.get('stage', '')} {best['point']}".strip()
-            row["best_readings_plausible"] = bool(best["readings_plausible"] == 1.0)
+            row["best_plausible"] = bool(best["plausible"] == 1.0)
             row.update({f"best_{out}": float(best[out]) for out, _, _ in TARGETS[fid]})
         rows.append(row)
     joint = ok.sort_values(["n_pass", "deficit_percent"], ascending=False).head(1)
@@ -87,9 +88,9 @@ def sampled(points: pd.DataFrame) -> dict[str, Any]:
 
 
 def candidates(points: pd.DataFrame, n: int = 3) -> list[dict[str, Any]]:
-    """The sampled points with plausible readings that pass the most findings (ties: the
+    """The plausible sampled points that pass the most findings (ties: the
     smaller violation of the target intervals), as Params overrides to check with more seeds."""
-    ok = points[(points["error"] == "") & (points["readings_plausible"] == 1.0)].copy()
+    ok = points[(points["error"] == "") & (points["plausible"] == 1.0)].copy()
     ok["violation"] = violation(ok)
     top = ok.sort_values(["n_pass", "violation"], ascending=[False, True]).head(n)
     out = []
@@ -153,15 +154,12 @@ def propose(study: GlobalStudy, points: pd.DataFrame, factors: Sequence[str], se
     base = study.base
 
     def params_at(u: np.ndarray) -> Params:
-        over = base.model_dump()
-        for f, x in zip(fs, u):
-            over.update(f.overrides(float(np.clip(x, 0.0, 1.0)), base))
-        return Params.create(**over)
+        return base.replace(**point_overrides(fs, np.clip(u, 0.0, 1.0), base))
 
     def objective(u: np.ndarray) -> float:
         u = _snap(u, fs)
-        # the derived readings must stay plausible too: a steep penalty outside their ranges
-        return float(violation(predict(u))) + 100.0 * reading_violation(params_at(u))
+        # the set must stay plausible as a whole: a steep penalty outside the ranges
+        return float(violation(predict(u))) + 100.0 * implausibility(params_at(u))
 
     res = differential_evolution(objective, [(0.0, 1.0)] * len(fs), seed=seed, tol=1e-6, maxiter=200,
                                  polish=False)
@@ -180,16 +178,20 @@ def propose(study: GlobalStudy, points: pd.DataFrame, factors: Sequence[str], se
         loo = {o: float(np.sqrt(np.mean(errs[:, j] ** 2))) for j, o in enumerate(outs)}
     return {"factors": names, "unit": [float(x) for x in u], "overrides": over, "predicted": predict(u),
             "predicted_violation": float(violation(predict(u))),
-            "readings_violation": reading_violation(params_at(u)), "loo_rmse": loo,
+            "implausibility": implausibility(params_at(u)), "loo_rmse": loo,
             "training_points": int(len(X))}
 
 
-def reading_violation(params: Params) -> float:
-    """Relative distance of the derived readings (fiber.validation.CHOICES) outside their ranges."""
+def implausibility(params: Params) -> float:
+    """Relative distance of the derived readings (fiber.validation.CHOICES) and of the constants
+    no reading supersedes outside their ranges: 0 exactly when :func:`.factors.plausible`."""
     total = 0.0
-    for c in validation.CHOICES:
-        v = c.value(params)
-        total += max(0.0, c.low - v) / c.low + max(0.0, v - c.high) / c.high
+    bounds = [(c.value(params), c.low, c.high) for c in validation.CHOICES]
+    bounds += [(getattr(params, name), lo, hi) for name, (lo, hi, _) in PLAUSIBLE_RANGES.items()
+               if name not in SUPERSEDED]
+    slack = 1e-9  # as factors.plausible: a reading solved for at a bound lands on it up to rounding
+    for v, lo, hi in bounds:
+        total += max(0.0, lo * (1 - slack) - v) / (lo or hi) + max(0.0, v - hi * (1 + slack)) / hi
     return total
 
 

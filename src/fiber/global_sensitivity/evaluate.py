@@ -19,11 +19,13 @@ from typing import Any
 import pandas as pd
 
 from .. import aggregate, validation
+from ..constitutive import ecm_modulus_MPa
 from ..design import ecm_interface_fraction
 from ..errors import ParameterError, SimulationError
 from ..params import Params
 from ..protocols import FixedEnd, PassiveStretch
 from ..study import RunSpec, run_one
+from .factors import plausible
 
 # (fraction, placement) of the partial-desmin conditions the findings compare
 PARTIAL = ((0.01, "ecm"), (0.01, "random"), (0.01, "central"),
@@ -51,8 +53,9 @@ OUTPUTS: dict[str, str] = {
     "fixed_end_stagger_null_um": "desmin-null mean stagger at the end of activation [um]",
     "passive_sl_cv_percent": "SL coefficient of variation at the end of the passive stretch [%]",
     "ecm_modulus_at_activation_MPa": "ECM tangent modulus at the activation SL [MPa] (M-7)",
-    "readings_plausible": "1 if every calibrated reading of docs/model.md is in its plausible range "
-                          "(fiber.validation.CHOICES), else 0",
+    "plausible": "1 if every calibrated reading (fiber.validation.CHOICES) and every constant a "
+                 "reading does not supersede is in its plausible range "
+                 "(fiber.global_sensitivity.factors.plausible), else 0",
     "n_pass": "findings passed (myofibril-force definition, of those a point can judge)",
 }
 
@@ -89,12 +92,10 @@ def point_specs(overrides: dict[str, Any], seeds: Sequence[int], fixed_end: Fixe
 
 
 def _readings(params: Params) -> dict[str, float]:
-    """Derived quantities a plausible set must also respect (constants in range are not enough:
-    e.g. a stiff exponential ECM far beyond its SL_max)."""
-    choices = validation.parameter_choices(params)
-    modulus = choices.loc[choices["quantity"].str.startswith("ECM modulus"), "value"]
-    return {"ecm_modulus_at_activation_MPa": float(modulus.iloc[0]),
-            "readings_plausible": float(choices["within"].all())}
+    """The ECM modulus at the activation SL and whether the set is plausible as a whole
+    (constants in range are not enough: e.g. a stiff exponential ECM far beyond its SL_max)."""
+    modulus = ecm_modulus_MPa(validation.ACTIVATION_SL_UM, params)
+    return {"ecm_modulus_at_activation_MPa": float(modulus), "plausible": float(plausible(params))}
 
 
 def _outputs(tables: dict[str, pd.DataFrame], report: pd.DataFrame) -> dict[str, float]:

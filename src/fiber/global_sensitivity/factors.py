@@ -13,6 +13,13 @@ them) and :meth:`Factor.overrides` maps a unit value to :class:`~fiber.Params` f
 - ``choice``: one of ``levels``, the unit interval cut into equal parts (a structural reading
   the paper leaves open).
 
+A *reading* factor (``field`` set, group ``reading``) is a linear or log factor whose value is
+a derived reading of ``fiber.validation.CHOICES`` (e.g. the myofibril passive stress at 3 um),
+not a constant: :func:`point_overrides` sets the other factors first and then scales ``field``,
+to which the reading is proportional, until the reading has the sampled value. Sampling the
+readings over their plausible ranges keeps every point plausible as a whole, where sampling the
+constants they combine (p, m and lambda of Eq 3) mostly was not (docs/model.md G-1).
+
 Ranges are the plausible ranges of docs/model.md (P-1, P-2; ``meyer2010.PLAUSIBLE_RANGES``)
 unless the factor says otherwise; docs/model.md G-1 lists every factor with its reason.
 """
@@ -24,12 +31,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from .. import validation
 from ..parameter_sets.meyer2010 import PLAUSIBLE_RANGES
 from ..params import Params
 from ..sensitivity import PROBLEM as TABLE1
 
 SCALES = ("linear", "log", "integer", "width", "choice")
-GROUPS = ("table1", "open", "structural")
+GROUPS = ("table1", "reading", "open", "structural")
+READINGS = {c.name: c for c in validation.CHOICES}
 
 
 @dataclass(frozen=True)
@@ -41,9 +50,11 @@ class Factor:
     group: str = "open"             # one of GROUPS
     basis: str = ""                 # why this range
     levels: tuple[str, ...] = ()    # "choice" only
+    field: str = ""                 # a reading factor: the Params field set to give the reading
 
     def overrides(self, u: float, base: Params) -> dict[str, Any]:
-        """The Params fields this factor sets at unit value ``u`` in [0, 1]."""
+        """The Params fields this factor sets at unit value ``u`` in [0, 1] (a reading factor:
+        ``field`` such that the reading of ``base`` with it is the sampled value)."""
         if not 0.0 <= u <= 1.0:
             raise ValueError(f"factor {self.name}: unit value {u} outside [0, 1]")
         if self.scale == "choice":
@@ -60,6 +71,13 @@ class Factor:
             lo, hi = (float(getattr(base, f)) for f in fields)
             mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo) * value
             return {fields[0]: mid - half, fields[1]: mid + half}
+        if self.field:
+            now = READINGS[self.name].value(base)
+            if not (math.isfinite(now) and now > 0):
+                raise ValueError(f"factor {self.name}: the reading of the base set is {now}, "
+                                 f"so no {self.field} gives {value:g}")
+            # not rounded: the reading is to sit where the sample puts it, bounds included
+            return {self.field: getattr(base, self.field) * value / now}
         return {self.name: float(f"{value:.6g}")}
 
     def unit_of(self, params: Params) -> float:
@@ -75,6 +93,8 @@ class Factor:
             value = (hi - lo) / (ref[1] - ref[0])
         elif self.scale == "integer":
             value = 1.0  # the study's own mesh
+        elif self.field:
+            value = READINGS[self.name].value(params)
         else:
             value = float(getattr(params, self.name))
         if self.scale == "log":
@@ -88,7 +108,8 @@ class Factor:
         if self.scale == "choice":
             return " / ".join(self.levels)
         unit = {"width": " x width", "integer": " x mesh"}.get(self.scale, "")
-        return f"{self.low:g}-{self.high:g}{unit} ({self.scale})"
+        via = f", sets `{self.field}`" if self.field else ""
+        return f"{self.low:g}-{self.high:g}{unit} ({self.scale}{via})"
 
 
 def _plausible(name: str, group: str, **kw: Any) -> Factor:
@@ -98,9 +119,31 @@ def _plausible(name: str, group: str, **kw: Any) -> Factor:
                   group=group, basis=kw.pop("basis", basis), **kw)
 
 
+# Constants the readings set, or that no longer matter once a reading is fixed: Eq 3's m enters
+# only as p exp(-m / lambda), so with the passive stress at 3 um given it changes nothing; the
+# desmin diameter enters only through the spring constant (G-1).
+SET_BY_READINGS = frozenset({c.field for c in validation.CHOICES} | {"passive_m_um"})
+# Constants whose plausible range (P-1, P-2) is its reading's range translated at the default
+# m, lambda, SL_max and ECM law, so that the reading, not the constant, decides (G-6); the
+# desmin modulus keeps its own range (a material property, the spring also has the spacing).
+SUPERSEDED = frozenset({"passive_stress_at_m_kPa", "ecm_stress_at_slmax_kPa"})
+
+
+def plausible(params: Params) -> bool:
+    """Every derived reading (``fiber.validation.CHOICES``) in its range, and every constant in
+    its range (``fiber.plausibility``) except those a reading supersedes."""
+    slack = 1e-9  # a reading solved for at a bound lands on it up to rounding
+    if not all(c.low * (1 - slack) <= c.value(params) <= c.high * (1 + slack) for c in validation.CHOICES):
+        return False
+    return all(name in SUPERSEDED or low <= getattr(params, name) <= high
+               for name, (low, high, _) in PLAUSIBLE_RANGES.items())
+
+
 def _catalogue() -> tuple[Factor, ...]:
     out: list[Factor] = []
     for e in TABLE1:
+        if e.name in SET_BY_READINGS:
+            continue
         if e.kind == "width":
             # Table 1 confidence 4: the base width is the filament lengths (+-10 %); the peak
             # width (bare zone) is less certain, +-50 %
@@ -112,9 +155,12 @@ def _catalogue() -> tuple[Factor, ...]:
                               "the model's mesh: Table 1's own +-10 % of the study's mesh"))
         else:
             out.append(_plausible(e.name, "table1"))
+    for c in validation.CHOICES:
+        scale = "log" if c.high / c.low >= 4 else "linear"
+        out.append(Factor(c.name, scale, c.low, c.high, "reading",
+                          f"{c.quantity} [{c.unit}]: {c.basis}", field=c.field))
     for name in ("lt_knee_um", "lt_knee_force", "fv_lengthening_slope_ratio", "fv_lengthening_max",
-                 "se_extension_at_p0_um", "passive_stress_at_m_kPa", "lambda_variation",
-                 "ecm_lambda_um", "mesh_depth_um", "tendon_length_um", "desmin_filament_diameter_nm",
+                 "lambda_variation", "ecm_lambda_um", "mesh_depth_um", "tendon_length_um",
                  "activation_time_constant_s", "placement_sd_links"):
         out.append(_plausible(name, "open"))
     out += [
@@ -151,8 +197,16 @@ def select(names: Sequence[str] | str) -> tuple[Factor, ...]:
 
 
 def point_overrides(factors: Sequence[Factor], unit_row: Sequence[float], base: Params) -> dict[str, Any]:
-    """Params fields of one sample point (unit values aligned with ``factors``)."""
+    """Params fields of one sample point (unit values aligned with ``factors``): the constants
+    first, then each reading on the set they make."""
     out: dict[str, Any] = {}
-    for f, u in zip(factors, unit_row, strict=True):
-        out.update(f.overrides(float(u), base))
+    pairs = list(zip(factors, unit_row, strict=True))
+    for f, u in pairs:
+        if not f.field:
+            out.update(f.overrides(float(u), base))
+    at = base
+    for f, u in pairs:
+        if f.field:
+            at = at.replace(**out)
+            out.update(f.overrides(float(u), at))
     return out

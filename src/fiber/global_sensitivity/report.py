@@ -169,18 +169,18 @@ def _calibration(cal: dict, checked: pd.DataFrame | None, default_point: dict | 
     n_seeds = int(sets["seeds"].iloc[0]) if sets is not None else 0
     names = list(sets.index) if sets is not None else []
     lines = ["## Joint calibration", "",
-             f"Sampled: {cal['sampled_points']} simulated points, every constant inside its plausible range "
-             f"({cal['failed_points']} more failed); at {cal['plausible_points']} of them every derived "
-             "reading of `fiber.validation.CHOICES` is plausible too (the readings combine constants: "
-             "ranges of single constants do not bound them). "
+             f"Sampled: {cal['sampled_points']} simulated points, every factor inside its plausible range "
+             f"({cal['failed_points']} more failed); {cal['plausible_points']} of them are plausible as a "
+             "whole: every reading of `fiber.validation.CHOICES` (factors themselves) and every constant "
+             "they set in range, bar the two whose ranges are those readings' (docs/model.md G-6). "
              f"Surrogate: thin-plate radial basis functions over the Sobol factors "
              f"({', '.join(f'`{f}`' for f in prop['factors'])}), fitted to all {prop['training_points']} "
              "simulated points; differential evolution minimises the summed distance of the target "
              "metrics from their intervals (in 10 %-points; SL variation in %-points), with a steep penalty "
-             f"outside the readings' ranges (predicted {prop['predicted_violation']:.2f}, readings "
-             f"{prop['readings_violation']:.2g}). The proposed set and the default were then simulated with "
+             f"outside the plausible ranges (predicted {prop['predicted_violation']:.2f}, implausibility "
+             f"{prop['implausibility']:.2g}). The proposed set and the default were then simulated with "
              f"{n_seeds} seeds.", "",
-             "| finding | needs | pass rate over the points (with plausible readings) | "
+             "| finding | needs | pass rate over the points (plausible points) | "
              "best sampled alone (its metrics) | default, screening seeds | "
              + " | ".join(f"{_set_label(k)}, {n_seeds} seeds" for k in names) + " |",
              "|---|---|---|---|---|" + "---|" * len(names)]
@@ -194,7 +194,7 @@ def _calibration(cal: dict, checked: pd.DataFrame | None, default_point: dict | 
         rate = (f"{100 * r['rate']:.0f} % ({r['passes']}; {r['passes_plausible']} of {r['judged_plausible']})"
                 if r.get("judged") else "n/a")
         if fid in TARGETS and r.get("judged"):
-            metrics += "" if r.get("best_readings_plausible") else " (readings implausible)"
+            metrics += "" if r.get("best_plausible") else " (implausible)"
         d2 = verdict(default_point.get(f"pass_{fid}")) if default_point else "n/a"
         cells = [verdict(sets.loc[k, f"pass_{fid}"]) for k in names]
         lines.append(f"| {fid} | {FINDING_TEXT[fid]} | {rate} | {metrics or '-'} | {d2} | " + " | ".join(cells) + " |")
