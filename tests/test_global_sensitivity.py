@@ -168,6 +168,28 @@ def test_a_point_runs_every_condition_and_judges_it_like_the_validation():
     assert r.outputs["n_pass"] == sum(v is True for v in r.verdicts.values())
 
 
+def test_the_overstretched_share_reads_the_wild_type_fixed_end_runs(monkeypatch):
+    """The share of wild-type sarcomeres beyond overlap, from the fixed-end runs with desmin only:
+    moving the overlap end below every final SL must make it 100 %, above them 0 %."""
+    seen = []
+    real = evaluate.run_one
+
+    def spy(spec):
+        result = real(spec)
+        if spec.labels["study"] == "fixed-end" and spec.desmin_fraction == 1.0:
+            seen.append(result.sarcomeres["sl_final_um"].to_numpy())
+        return result
+
+    monkeypatch.setattr(evaluate, "run_one", spy)
+    r = evaluate.evaluate_point(TINY, [1], FE, PS)
+    (sl,) = seen
+    assert r.outputs["wt_overstretched_percent"] == 100.0 * (sl > fiber.Params().lt_zero_long_um).mean()
+    assert r.outputs["wt_overstretched_percent"] == 0.0  # a 50 ms activation at 3 um: nothing pops
+    seen.clear()
+    low = {**TINY, "lt_zero_long_um": float(sl.min()) - 0.05}
+    assert evaluate.evaluate_point(low, [1], FE, PS).outputs["wt_overstretched_percent"] == 100.0
+
+
 def test_a_failed_run_gives_nan_outputs_and_names_the_run(monkeypatch):
     real = evaluate.run_one
 

@@ -52,6 +52,8 @@ OUTPUTS: dict[str, str] = {
     "fixed_end_stagger_wt_um": "wild-type mean stagger at the end of activation [um]",
     "fixed_end_stagger_null_um": "desmin-null mean stagger at the end of activation [um]",
     "passive_sl_cv_percent": "SL coefficient of variation at the end of the passive stretch [%]",
+    "wt_overstretched_percent": "wild-type sarcomeres beyond filament overlap (SL > lt_zero_long_um) "
+                                "at the end of the fixed-end activation [%]: how far the set pops",
     "ecm_modulus_at_activation_MPa": "ECM tangent modulus at the activation SL [MPa] (M-7)",
     "plausible": "1 if every calibrated reading (fiber.validation.CHOICES) and every constant a "
                  "reading does not supersede is in its plausible range "
@@ -141,10 +143,13 @@ def evaluate_point(overrides: dict[str, Any], seeds: Sequence[int], fixed_end: F
     """Run one point's simulations and judge them (a failed run gives NaN outputs and ``error``)."""
     t0 = time.perf_counter()
     specs = point_specs(overrides, seeds, fixed_end, passive, integrator)
-    reduced, rows = [], []
+    reduced, rows, popped = [], [], []
     try:
         for spec in specs:
             result = run_one(spec)
+            if spec.labels.get("study") == "fixed-end" and spec.desmin_fraction == 1.0:
+                sl = result.sarcomeres["sl_final_um"].to_numpy()
+                popped.append(100.0 * float((sl > spec.params_obj().lt_zero_long_um).mean()))
             reduced.append(aggregate.reduce_run(spec.labels, result))
             rows.append(reduced[-1]["run"])
             if progress is not None:
@@ -160,7 +165,8 @@ def evaluate_point(overrides: dict[str, Any], seeds: Sequence[int], fixed_end: F
     aggregate.check_same_code(reduced)
     tables = aggregate.tables(reduced)
     report = validation.findings(tables)
-    outputs = {**_outputs(tables, report), **_readings(Params.create(**overrides))}
+    outputs = {**_outputs(tables, report), **_readings(Params.create(**overrides)),
+               "wt_overstretched_percent": sum(popped) / len(popped) if popped else math.nan}
     return PointResult(outputs={k: outputs[k] for k in OUTPUTS}, verdicts=_verdicts(report),
                        runs=pd.DataFrame(rows, columns=list(aggregate.RUN_COLUMNS)), findings=report,
                        wall_s=time.perf_counter() - t0,
