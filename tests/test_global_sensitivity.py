@@ -296,19 +296,17 @@ def test_violation_is_zero_exactly_inside_every_target_interval():
 
 
 def test_implausibility_is_zero_exactly_for_plausible_sets_and_grows_outside_the_ranges():
-    from fiber.global_sensitivity import calibration as cal
-
     default = fiber.Params()
-    assert cal.implausibility(default) == 0.0 and ff.plausible(default)
+    assert ff.implausibility(default) == 0.0 and ff.plausible(default)
     # 50 nm of SE extension is a plausible constant (P-2) but not a plausible reading (4-12 nm)
     se = fiber.Params(se_extension_at_p0_um=0.05)
-    assert cal.implausibility(se) == pytest.approx(50 / 12 - 1) and not ff.plausible(se)
+    assert ff.implausibility(se) == pytest.approx(50 / 12 - 1) and not ff.plausible(se)
     # a constant no reading supersedes counts with its own range (desmin modulus 1-20 MPa) ...
     stiff = default.replace(desmin_modulus_MPa=30.0, myofibril_spacing_nm=50.0)  # spring in range
-    assert cal.implausibility(stiff) == pytest.approx(0.5) and not ff.plausible(stiff)
+    assert ff.implausibility(stiff) == pytest.approx(0.5) and not ff.plausible(stiff)
     # ... one a reading supersedes does not: p far above its P-2 range with the 3 um reading kept
     late = default.replace(passive_m_um=6.5, passive_stress_at_m_kPa=370.0 * math.exp(2.0))
-    assert cal.implausibility(late) == 0.0 and ff.plausible(late)
+    assert ff.implausibility(late) == 0.0 and ff.plausible(late)
 
 
 def test_candidates_are_the_plausible_points_passing_the_most():

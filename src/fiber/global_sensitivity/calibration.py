@@ -11,8 +11,8 @@ construction, and the readings of ``fiber.validation.CHOICES`` are factors; a po
    continuous metric over the Sobol factors, fitted to all points (the other factors vary in
    the Morris points and act as noise, hence the smoothing); scipy's differential evolution
    then minimises the summed violation of the findings' target intervals over those factors,
-   the others at their defaults, with a steep penalty on derived readings outside their
-   ranges (:func:`propose`).
+   the others at their defaults, with a steep penalty outside the plausible ranges
+   (:func:`.factors.implausibility`; :func:`propose`).
 3. **Check**: the proposed set and the plausible sampled points that pass the most
    findings (:func:`candidates`) are simulated like any point, with more seeds, and compared
    with the default set at the same seeds (the workflow's ``global_calibration`` rule).
@@ -30,11 +30,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .. import validation
-from ..parameter_sets.meyer2010 import PLAUSIBLE_RANGES
 from ..params import Params
 from .evaluate import FINDINGS
-from .factors import SUPERSEDED, point_overrides, select
+from .factors import implausibility, point_overrides, select
 from .study import GlobalStudy
 
 # finding -> (output, low, high) intervals it needs, as fiber.validation judges them
@@ -180,19 +178,6 @@ def propose(study: GlobalStudy, points: pd.DataFrame, factors: Sequence[str], se
             "predicted_violation": float(violation(predict(u))),
             "implausibility": implausibility(params_at(u)), "loo_rmse": loo,
             "training_points": int(len(X))}
-
-
-def implausibility(params: Params) -> float:
-    """Relative distance of the derived readings (fiber.validation.CHOICES) and of the constants
-    no reading supersedes outside their ranges: 0 exactly when :func:`.factors.plausible`."""
-    total = 0.0
-    bounds = [(c.value(params), c.low, c.high) for c in validation.CHOICES]
-    bounds += [(getattr(params, name), lo, hi) for name, (lo, hi, _) in PLAUSIBLE_RANGES.items()
-               if name not in SUPERSEDED]
-    slack = 1e-9  # as factors.plausible: a reading solved for at a bound lands on it up to rounding
-    for v, lo, hi in bounds:
-        total += max(0.0, lo * (1 - slack) - v) / (lo or hi) + max(0.0, v - hi * (1 + slack)) / hi
-    return total
 
 
 def _unit(points: pd.DataFrame, fs, study: GlobalStudy) -> np.ndarray:

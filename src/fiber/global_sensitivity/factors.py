@@ -122,21 +122,28 @@ def _plausible(name: str, group: str, **kw: Any) -> Factor:
 # Constants the readings set, or that no longer matter once a reading is fixed: Eq 3's m enters
 # only as p exp(-m / lambda), so with the passive stress at 3 um given it changes nothing; the
 # desmin diameter enters only through the spring constant (G-1).
-SET_BY_READINGS = frozenset({c.field for c in validation.CHOICES} | {"passive_m_um"})
+SET_BY_READINGS = frozenset({c.field for c in validation.CHOICES}
+                            | {"passive_m_um", "desmin_filament_diameter_nm"})
 # Constants whose plausible range (P-1, P-2) is its reading's range translated at the default
 # m, lambda, SL_max and ECM law, so that the reading, not the constant, decides (G-6); the
 # desmin modulus keeps its own range (a material property, the spring also has the spacing).
 SUPERSEDED = frozenset({"passive_stress_at_m_kPa", "ecm_stress_at_slmax_kPa"})
 
 
-def plausible(params: Params) -> bool:
-    """Every derived reading (``fiber.validation.CHOICES``) in its range, and every constant in
-    its range (``fiber.plausibility``) except those a reading supersedes."""
+def implausibility(params: Params) -> float:
+    """Relative distance outside their ranges of the derived readings (``fiber.validation.CHOICES``)
+    and of the constants (``fiber.plausibility``) no reading supersedes; 0 for a plausible set."""
+    bounds = [(c.value(params), c.low, c.high) for c in validation.CHOICES]
+    bounds += [(getattr(params, name), lo, hi) for name, (lo, hi, _) in PLAUSIBLE_RANGES.items()
+               if name not in SUPERSEDED]
     slack = 1e-9  # a reading solved for at a bound lands on it up to rounding
-    if not all(c.low * (1 - slack) <= c.value(params) <= c.high * (1 + slack) for c in validation.CHOICES):
-        return False
-    return all(name in SUPERSEDED or low <= getattr(params, name) <= high
-               for name, (low, high, _) in PLAUSIBLE_RANGES.items())
+    return sum(max(0.0, lo * (1 - slack) - v) / (lo or hi) + max(0.0, v - hi * (1 + slack)) / hi
+               for v, lo, hi in bounds)
+
+
+def plausible(params: Params) -> bool:
+    """Every derived reading and every constant a reading does not supersede in its range."""
+    return implausibility(params) == 0.0
 
 
 def _catalogue() -> tuple[Factor, ...]:
