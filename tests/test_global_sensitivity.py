@@ -281,6 +281,17 @@ def test_sobol_indices_of_an_additive_function():
     assert (s["ST_conf"] > 0).all()
 
 
+def test_a_choice_factor_the_sobol_sample_never_switches_is_unresolved_not_zero():
+    fs = ff.select(["desmin_spring_nN_per_um", "ecm_model"])
+    # two base samples in SALib's row order (A, AB_1, AB_2, B): ecm_model's A and AB_2 share a
+    # level in both (0.1 and 0.3 linear, 0.6 and 0.8 exponential)
+    X = np.array([[0.2, 0.1], [0.7, 0.1], [0.2, 0.3], [0.7, 0.3],
+                  [0.4, 0.6], [0.9, 0.6], [0.4, 0.8], [0.9, 0.8]])
+    assert analysis.unresolved(fs, X) == ["ecm_model"]
+    X[2, 1] = 0.9  # the first AB_2 switches to exponential
+    assert analysis.unresolved(fs, X) == []
+
+
 # ------------------------------------------------------------------ joint calibration
 
 def test_violation_is_zero_exactly_inside_every_target_interval():

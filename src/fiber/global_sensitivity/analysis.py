@@ -6,6 +6,7 @@ simulation, so editing them reruns the analyses but no point.
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Sequence
 from pathlib import Path
@@ -88,10 +89,33 @@ def analyze(study: GlobalStudy, stage: str, table: pd.DataFrame, selected: Seque
                 continue
             res = sobol_analyze.analyze(problem, Y, calc_second_order=False, seed=study.sobol["seed"],
                                         print_to_console=False)
+            blind = unresolved(fs, X)
             for j, n in enumerate(names):
-                rows.append(dict(output=out, factor=n, S1=res["S1"][j], S1_conf=res["S1_conf"][j],
-                                 ST=res["ST"][j], ST_conf=res["ST_conf"][j]))
+                nan = n in blind
+                rows.append(dict(output=out, factor=n, S1=math.nan if nan else res["S1"][j],
+                                 S1_conf=math.nan if nan else res["S1_conf"][j],
+                                 ST=math.nan if nan else res["ST"][j],
+                                 ST_conf=math.nan if nan else res["ST_conf"][j]))
     return pd.DataFrame(rows)
+
+
+def unresolved(fs: Sequence, X: np.ndarray) -> list[str]:
+    """Choice factors the Sobol sample never switches: Saltelli's estimator compares each base
+    row A with AB_j, A with column j taken from B, and if every such pair falls in the same level
+    the factor's effect is never seen, so its indices are 0 by construction, not by evidence (a
+    small base sample of a low-discrepancy sequence can do that: 8 rows did, for a two-level
+    factor, in the study's run). Rows are SALib's order, (A, AB_1..AB_k, B) per base sample."""
+    k = len(fs)
+    out = []
+    for j, f in enumerate(fs):
+        if f.scale != "choice":
+            continue
+        n = len(f.levels)
+        level = np.minimum((X[:, j] * n).astype(int), n - 1)
+        a, ab = level[0::k + 2], level[1 + j::k + 2]
+        if (a == ab).all():
+            out.append(f.name)
+    return out
 
 
 def select_factors(study: GlobalStudy, morris: pd.DataFrame) -> list[str]:

@@ -277,6 +277,12 @@ def to_markdown(morris_points: pd.DataFrame, morris: pd.DataFrame, selected: Seq
             cells = [f"{_fmt(g.loc[f, 'S1'], 2)} / {_fmt(g.loc[f, 'ST'], 2)} +- {_fmt(g.loc[f, 'ST_conf'], 2)}"
                      if f in g.index else "n/a" for f in selected]
             lines.append(f"| {ANALYSED[out]} | " + " | ".join(cells) + " |")
+        blind = sorted(f for f, g in sobol.groupby("factor") if g["ST"].isna().all())
+        if blind:
+            lines += ["", f"n/a: {', '.join(f'`{f}`' for f in blind)} never changes level between a base "
+                      "row and the row that takes this factor from the second matrix, at this base-sample "
+                      "count, so Saltelli's estimator cannot see it (`analysis.unresolved`); its effect "
+                      "is in the Morris screening above."]
         lines += ["", "![Sobol indices](figures/global_sobol.png)", ""]
 
     allpts = pd.concat([morris_points] + ([sobol_points] if sobol_points is not None else []), ignore_index=True)
