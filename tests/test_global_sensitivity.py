@@ -292,6 +292,21 @@ def test_a_choice_factor_the_sobol_sample_never_switches_is_unresolved_not_zero(
     assert analysis.unresolved(fs, X) == []
 
 
+def test_the_morris_figure_draws_every_factor_group_and_no_input_descriptor():
+    import matplotlib
+    matplotlib.use("Agg")
+    from fiber.global_sensitivity import report
+
+    one_each = [next(f.name for f in FACTORS if f.group == g) for g in ff.GROUPS]
+    rows = [dict(output=out, factor=n, mu=1.0, mu_star=1.0 + i, sigma=0.5, mu_star_conf=0.1,
+                 mu_star_norm=1.0, trajectories=4) for out in analysis.ANALYSED for i, n in enumerate(one_each)]
+    fig = report.morris_figure(pd.DataFrame(rows))
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == [f"{g} factors" for g in ff.GROUPS]
+    ax = fig.axes[0]
+    assert sum(len(line.get_xdata()) for line in ax.lines if line.get_marker() == "o") == len(one_each)
+    assert not set(analysis.DESCRIPTORS) & set(analysis.ANALYSED)
+
+
 # ------------------------------------------------------------------ joint calibration
 
 def test_violation_is_zero_exactly_inside_every_target_interval():

@@ -23,8 +23,11 @@ from .study import GlobalStudy
 # condition restores, in % of wild type (attenuation x deficit / 100), is well defined
 # everywhere: the analyses use it; the attenuations stay in the tables for the verdicts.
 RESTORED = {f"restored_{a[4:]}": a for a in OUTPUTS if a.startswith("att_")}
+# The ECM modulus at the activation SL is now a factor itself (G-1) and ``plausible`` a flag of
+# the set: both describe the inputs, not the fiber, so neither is analysed.
+DESCRIPTORS = ("ecm_modulus_at_activation_MPa", "plausible")
 ANALYSED: dict[str, str] = {
-    **{k: v for k, v in OUTPUTS.items() if not k.startswith("att_")},
+    **{k: v for k, v in OUTPUTS.items() if not k.startswith("att_") and k not in DESCRIPTORS},
     **{r: OUTPUTS[a].replace("attenuation of the deficit by", "stress restored by")
        .replace("attenuation by", "stress restored by").replace("[%]", "[% of wild type]")
        for r, a in RESTORED.items()},

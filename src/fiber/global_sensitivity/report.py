@@ -19,7 +19,7 @@ import pandas as pd
 
 from .analysis import ANALYSED
 from .evaluate import FINDINGS
-from .factors import FACTORS
+from .factors import FACTORS, GROUPS
 
 FINDING_TEXT = {
     "1": "null fixed-end stress 10-30 % below wild type",
@@ -58,7 +58,8 @@ def morris_figure(morris: pd.DataFrame, outputs: Sequence[str] | None = None, n_
     nrows = max(1, math.ceil(len(outputs) / ncols))
     fig, axes = plt.subplots(nrows, ncols, figsize=(13, 3.2 * nrows), squeeze=False)
     groups = {f.name: f.group for f in FACTORS}
-    colors = {"table1": "#1f4fd1", "open": "#d62728", "structural": "#2ca02c"}
+    palette = ("#1f4fd1", "#ff7f0e", "#d62728", "#2ca02c", "#9467bd")
+    colors = dict(zip(GROUPS, palette, strict=False))  # every group of the catalogue has a colour
     for ax, out in zip(axes.flat, outputs):
         g = morris[morris["output"] == out]
         for grp, col in colors.items():
@@ -79,7 +80,7 @@ def morris_figure(morris: pd.DataFrame, outputs: Sequence[str] | None = None, n_
     for ax in axes.flat[len(outputs):]:
         ax.set_visible(False)
     handles, labels = axes.flat[0].get_legend_handles_labels()
-    fig.legend(handles, [f"{lab} factors" for lab in labels], loc="lower center", ncol=3, fontsize=8,
+    fig.legend(handles, [f"{lab} factors" for lab in labels], loc="lower center", ncol=len(colors), fontsize=8,
                frameon=False)
     fig.suptitle("Morris screening: mean absolute elementary effect (mu*) vs its SD (sigma); "
                  "error bars: 95 % bootstrap CI of mu*", fontsize=9)
