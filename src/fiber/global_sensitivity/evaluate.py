@@ -142,6 +142,7 @@ def evaluate_point(overrides: dict[str, Any], seeds: Sequence[int], fixed_end: F
                    passive: PassiveStretch, integrator: str = "default", progress=None) -> PointResult:
     """Run one point's simulations and judge them (a failed run gives NaN outputs and ``error``)."""
     t0 = time.perf_counter()
+    params = Params.create(**overrides)
     specs = point_specs(overrides, seeds, fixed_end, passive, integrator)
     reduced, rows, popped = [], [], []
     try:
@@ -149,7 +150,7 @@ def evaluate_point(overrides: dict[str, Any], seeds: Sequence[int], fixed_end: F
             result = run_one(spec)
             if spec.labels.get("study") == "fixed-end" and spec.desmin_fraction == 1.0:
                 sl = result.sarcomeres["sl_final_um"].to_numpy()
-                popped.append(100.0 * float((sl > spec.params_obj().lt_zero_long_um).mean()))
+                popped.append(100.0 * float((sl > params.lt_zero_long_um).mean()))
             reduced.append(aggregate.reduce_run(spec.labels, result))
             rows.append(reduced[-1]["run"])
             if progress is not None:
@@ -157,7 +158,7 @@ def evaluate_point(overrides: dict[str, Any], seeds: Sequence[int], fixed_end: F
     except (SimulationError, ParameterError) as exc:
         failed = (f"{spec.protocol['kind']} run, desmin {spec.desmin_fraction:g} {spec.placement}, "
                   f"seed {spec.seed}")
-        outputs = {**dict.fromkeys(OUTPUTS, math.nan), **_readings(Params.create(**overrides))}
+        outputs = {**dict.fromkeys(OUTPUTS, math.nan), **_readings(params)}
         return PointResult(outputs=outputs, verdicts=dict.fromkeys(FINDINGS),
                            runs=pd.DataFrame(rows, columns=list(aggregate.RUN_COLUMNS)),
                            findings=pd.DataFrame(), wall_s=time.perf_counter() - t0,
@@ -165,7 +166,7 @@ def evaluate_point(overrides: dict[str, Any], seeds: Sequence[int], fixed_end: F
     aggregate.check_same_code(reduced)
     tables = aggregate.tables(reduced)
     report = validation.findings(tables)
-    outputs = {**_outputs(tables, report), **_readings(Params.create(**overrides)),
+    outputs = {**_outputs(tables, report), **_readings(params),
                "wt_overstretched_percent": sum(popped) / len(popped) if popped else math.nan}
     return PointResult(outputs={k: outputs[k] for k in OUTPUTS}, verdicts=_verdicts(report),
                        runs=pd.DataFrame(rows, columns=list(aggregate.RUN_COLUMNS)), findings=report,

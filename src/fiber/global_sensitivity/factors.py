@@ -211,9 +211,10 @@ def point_overrides(factors: Sequence[Factor], unit_row: Sequence[float], base: 
     for f, u in pairs:
         if not f.field:
             out.update(f.overrides(float(u), base))
-    at = base
-    for f, u in pairs:
-        if f.field:
-            at = at.replace(**out)
-            out.update(f.overrides(float(u), at))
+    readings = [(f, u) for f, u in pairs if f.field]
+    at = base.replace(**out) if readings else base
+    for f, u in readings:
+        over = f.overrides(float(u), at)
+        out.update(over)
+        at = at.replace(**over)
     return out
