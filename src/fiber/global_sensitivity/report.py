@@ -59,7 +59,7 @@ def morris_figure(morris: pd.DataFrame, outputs: Sequence[str] | None = None, n_
     fig, axes = plt.subplots(nrows, ncols, figsize=(13, 3.2 * nrows), squeeze=False)
     groups = {f.name: f.group for f in FACTORS}
     palette = ("#1f4fd1", "#ff7f0e", "#d62728", "#2ca02c", "#9467bd")
-    colors = dict(zip(GROUPS, palette, strict=False))  # every group of the catalogue has a colour
+    colors = {g: palette[i % len(palette)] for i, g in enumerate(GROUPS)}  # every group is drawn
     for ax, out in zip(axes.flat, outputs):
         g = morris[morris["output"] == out]
         for grp, col in colors.items():
