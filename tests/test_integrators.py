@@ -86,7 +86,7 @@ def _newton_once(mesh, x, x_hist, grips, lce_hist, lce, p_act_nN, solver="banded
         lin = (np.zeros((n, mesh.nrow + 1)), np.zeros(0), np.zeros((0, 0)), False, 0.0, 0,
                multigrid.empty())
     return _newton(x, x_hist, grips, grips, lce_hist, lce, 1e-3, p_act_nN, mesh, np.zeros(n),
-                   lin, 1e-8, 12, np.zeros(4, np.int64))
+                   lin, 1e-8, 12, np.zeros(4, np.int64), np.zeros(1))
 
 
 @pytest.mark.parametrize("solver", ["banded", "pcg", "mg"])

@@ -32,6 +32,7 @@ from ..linalg.sparse import pcg
 from .base import MAX_LENGTH_UM, MIN_LENGTH_UM, Integrator
 
 MIN_STEP_S = 1e-12  # a step this small after rejections means the state cannot be continued
+SAFETY = 4.0  # margin on Newton's predicted contraction (the next step's may be worse)
 
 
 # Outcome of one Newton solve (_newton's third return value) and how a failure reads.
@@ -52,7 +53,7 @@ DONE, UNDERFLOW, BAD_STATE = range(3)
 
 @njit(cache=True, nogil=True)
 def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, lin, tol, max_iter,
-            stats):
+            stats, contraction):
     """Solve one implicit step in place (``lin``: the linear solver's arrays, :func:`_linear`).
 
     Returns ``(iterations, node, status)``: iterations used (negative on failure), the flat
@@ -60,8 +61,15 @@ def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, li
     the outcome (``CONVERGED`` or the failure). A trial state is converged only if every
     nodal force, update and CE length is finite: a NaN compares false with everything, so a
     bare ``max`` of the updates would let it pass as a zero update (docs/model.md N-4).
+
+    Converged means the error left after the last update is below ``tol``: either that update
+    was (the error then is far smaller still), or Newton's quadratic contraction predicts it,
+    ``c |dx|^2 < tol``, with ``c = |dx_k| / |dx_{k-1}|^2`` measured on the last solve that took
+    two or more iterations and kept in ``contraction[0]`` (0: not known yet). That spares the
+    iteration whose only purpose is to show the previous one was small (docs/model.md N-3).
     """
     worst = 0
+    previous = 0.0
     for it in range(1, max_iter + 1):
         ab, lk, work, sparse, rtol, max_cg, levels = lin
         assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab, lk,
@@ -93,12 +101,18 @@ def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, li
             if abs(res[i]) > step:
                 step = abs(res[i])
                 worst = i
-        if step < tol:
+        if it > 1 and previous > 0.0:
+            contraction[0] = step / (previous * previous)
+        converged = step < tol or (contraction[0] > 0.0
+                                   and SAFETY * contraction[0] * step * step < tol)
+        previous = step
+        if converged:
             update_contractile(x, lce_hist, h, p_act, mesh, lce)
             bad = first_bad_contractile(lce, mesh)
             if bad >= 0:
                 return -it, bad, BAD_CE
             return it, worst, CONVERGED
+    contraction[0] = 0.0  # the contraction measured in the last steps did not hold
     return -max_iter, worst, NO_CONVERGENCE
 
 
@@ -176,7 +190,7 @@ def _ce_node(q, mesh):
 
 @njit(cache=True, nogil=True)
 def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newton, grips0, gv,
-             t0, t_on, t_off, mesh, vel, res, lin, stats, fail):
+             t0, t_on, t_off, mesh, vel, res, lin, stats, fail, contraction):
     """Adaptive steps from the newest history point until ``t_stop``, compiled end to end.
 
     The history ``(ht, hx, hl)[:nh]`` (oldest first, at most 3 points) holds the last accepted
@@ -241,7 +255,7 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
         _combine(w, hl, nh, lce)
         p_act = drive(t_new, t_on, t_off, mesh.p0, mesh.tau_act, mesh.tau_relax)
         it, node, reason = _newton(x, x_hist, g_new, g_hist, lce_hist, lce, h_eff, p_act, mesh,
-                                   res, lin, newton_tol, max_newton, stats)
+                                   res, lin, newton_tol, max_newton, stats, contraction)
         stats[2] += abs(it)
         accepted = it > 0
         factor = 0.25  # after a failed Newton or a non-finite trial state (N-4)
@@ -346,11 +360,13 @@ class ImplicitIntegrator(Integrator):
         self._stats = np.zeros(4, np.int64)
         self.n_linear_iterations = 0
         self._fail = np.zeros(3)
+        self._contraction = np.zeros(1)  # Newton's quadratic contraction constant (_newton)
 
     def start_phase(self, t0, x, lce, grips, grip_velocity, t_activation, t_relaxation=None):
         super().start_phase(t0, x, lce, grips, grip_velocity, t_activation, t_relaxation)
         self._restart(t0, self.x, self.lce)
         self.h = self.h0
+        self._contraction[0] = 0.0  # a phase boundary is a kink: measure afresh
 
     def _restart(self, t, x, lce):
         """Start the step history afresh at one point."""
@@ -379,7 +395,7 @@ class ImplicitIntegrator(Integrator):
         self._nh, self.h, code = _advance(
             self._ht, self._hx, self._hl, self._nh, self.h, t_stop, exact, self.atol, self.h_max,
             self.newton_tol, self.max_newton, self.grips0, self.grip_velocity, self.t0, t_on, t_off,
-            self.mesh, self._vel, self._res, self._lin, stats, self._fail)
+            self.mesh, self._vel, self._res, self._lin, stats, self._fail, self._contraction)
         self.n_steps += int(stats[0])
         self.n_rejected += int(stats[1])
         self.n_iterations += int(stats[2])
