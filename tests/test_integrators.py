@@ -72,7 +72,8 @@ def _tiny_state(params=TINY, mean_sl_um=2.6):
     return mesh, init.x.T.ravel().copy(), np.tile(init.sl, params.n_myofibrils), init.grips
 
 
-def _newton_once(mesh, x, x_hist, grips, lce_hist, lce, p_act_nN, solver="banded"):
+def _newton_once(mesh, x, x_hist, grips, lce_hist, lce, p_act_nN, solver="banded", tol=1e-8,
+                 contraction=None):
     from fiber.solvers.implicit import _newton
     n = x.size
     from fiber.linalg import multigrid
@@ -86,7 +87,8 @@ def _newton_once(mesh, x, x_hist, grips, lce_hist, lce, p_act_nN, solver="banded
         lin = (np.zeros((n, mesh.nrow + 1)), np.zeros(0), np.zeros((0, 0)), False, 0.0, 0,
                multigrid.empty())
     return _newton(x, x_hist, grips, grips, lce_hist, lce, 1e-3, p_act_nN, mesh, np.zeros(n),
-                   lin, 1e-8, 12, np.zeros(4, np.int64), np.zeros(1))
+                   lin, tol, 12, np.zeros(4, np.int64),
+                   np.zeros(1) if contraction is None else contraction)
 
 
 @pytest.mark.parametrize("solver", ["banded", "pcg", "mg"])
@@ -115,6 +117,33 @@ def test_newton_refuses_a_nan_contractile_history():
     mesh, x, lce, grips = _tiny_state()
     it, _, status = _newton_once(mesh, x, x.copy(), grips, lce.copy(), lce, 50.0)
     assert it > 0 and status == CONVERGED and np.isfinite(x).all() and np.isfinite(lce).all()
+
+
+def test_newton_stops_after_one_update_only_when_its_contraction_predicts_convergence():
+    """Newton's error after an update dx is about c |dx|^2: with c measured on an earlier
+    solve, one update from a start near the solution is enough (the iteration that would only
+    show it was small is spared) and leaves the state within the tolerance; from a start far
+    off, or with c not yet measured, Newton iterates as before (docs/model.md N-3)."""
+    from fiber.solvers.implicit import CONVERGED
+    mesh, x0, lce0, grips = _tiny_state()
+    exact, lce_exact = x0.copy(), lce0.copy()
+    assert _newton_once(mesh, exact, x0, grips, lce0.copy(), lce_exact, 50.0, tol=1e-13)[2] == CONVERGED
+    contraction = np.zeros(1)
+    far = x0.copy()  # the step moves the nodes by ~1e-3 um: far from the solution
+    it, _, status = _newton_once(mesh, far, x0, grips, lce0.copy(), lce0.copy(), 50.0, tol=1e-6,
+                                 contraction=contraction)
+    assert status == CONVERGED and it >= 2 and contraction[0] > 0.0
+    x = x0.copy()  # still far: the measured contraction does not stop it early
+    it, _, status = _newton_once(mesh, x, x0, grips, lce0.copy(), lce0.copy(), 50.0, tol=1e-6,
+                                 contraction=contraction.copy())
+    assert status == CONVERGED and it >= 2 and np.abs(x - exact).max() < 1e-6
+    near = exact + 1e-5 * np.random.default_rng(0).standard_normal(x0.size)  # |dx| ~ 2e-5 um
+    for c, iterations in ((contraction, 1), (np.zeros(1), 2)):
+        x, lce = near.copy(), lce_exact.copy()
+        it, _, status = _newton_once(mesh, x, x0, grips, lce0.copy(), lce, 50.0, tol=1e-6,
+                                     contraction=c)
+        assert status == CONVERGED and it == iterations
+        assert np.abs(x - exact).max() < 1e-6 and np.abs(lce - lce_exact).max() < 1e-6
 
 
 def test_non_finite_trial_state_is_a_rejected_step():

@@ -316,9 +316,11 @@ class ImplicitIntegrator(Integrator):
 
     ``atol_um`` bounds the estimated local error of every node position and CE length;
     the default keeps fixed-end stress within 0.01 % and stagger within 1 % of the paper
-    scheme (tests/test_integrators.py, benchmarks/integrators.py). Newton stops once its
-    largest update is below ``newton_tol_um``, 1/20 of ``atol_um`` (docs/model.md N-3): the
-    iteration error then sits far below the truncation error the step is accepted with.
+    scheme (tests/test_integrators.py, benchmarks/integrators.py). Newton stops once the error
+    left after its last update is below ``newton_tol_um``, 1/20 of ``atol_um`` (docs/model.md
+    N-3): shown by the update itself or predicted by the measured quadratic contraction
+    (:func:`_newton`); the iteration error then sits far below the truncation error the step
+    is accepted with.
     The whole step loop between two sample times runs compiled (:func:`_advance`).
 
     ``linear_solver`` is the solve of each Newton iteration (:mod:`fiber.linalg`): ``banded``
