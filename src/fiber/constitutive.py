@@ -116,6 +116,7 @@ def solve_contractile(length_um, lce_hist, h_eff, p_act, s, pts, vals, vmax, hil
             else:
                 hi = bp
     x = min(max(guess, lo), hi)
+    d = -1.0  # the slope at x once Newton has converged there, else re-evaluated below
     for _ in range(100):
         lt, dlt = length_tension(x, pts, vals)
         g, dg = force_velocity((x - lce_hist) / h_eff, vmax, hill_a, g_max, kappa)
@@ -128,7 +129,10 @@ def solve_contractile(length_um, lce_hist, h_eff, p_act, s, pts, vals, vmax, hil
         if dres > 0.0:
             x_new = x + res / dres
             if abs(x_new - x) < 1e-12:
+                # converged: the slope 1e-12 um away is the tangent (it only steers the
+                # nodal Newton), so the laws need not be evaluated once more
                 x = x_new
+                d = dres
                 break
             if lo < x_new < hi:
                 x = x_new
@@ -136,9 +140,10 @@ def solve_contractile(length_um, lce_hist, h_eff, p_act, s, pts, vals, vmax, hil
         if hi - lo < 1e-12:
             break
         x = 0.5 * (lo + hi)  # bisection keeps the root bracketed
-    lt, dlt = length_tension(x, pts, vals)
-    g, dg = force_velocity((x - lce_hist) / h_eff, vmax, hill_a, g_max, kappa)
-    d = s + p_act * (dlt * g + lt * dg / h_eff)
+    if d < 0.0:
+        lt, dlt = length_tension(x, pts, vals)
+        g, dg = force_velocity((x - lce_hist) / h_eff, vmax, hill_a, g_max, kappa)
+        d = s + p_act * (dlt * g + lt * dg / h_eff)
     force = s * (length_um - x)
     if force <= 0.0:
         return length_um, 0.0, 0.0
