@@ -100,12 +100,15 @@ def test_hexagonal_placement_ranks_links_by_distance_from_the_ecm():
 
 # ---------------------------------------------------------------- planar unchanged
 @pytest.mark.parametrize("desmin, placement, stress, stagger", [
-    # values of the planar model before the cross-section became a lattice (commit 541f1bf)
-    ("wt", "random", 262.7050127787878, 0.04541054001083258),
-    ("null", "random", 249.2914310966435, 0.14984933672912262),
-    ("0.1", "ecm", 251.49139932246288, 0.11146056152547049),
-    ("0.1", "central", 250.9612902394448, 0.12470921563202998),
-    ("0.2", "nearest_ecm", 257.21756586842724, 0.2379252650968868),
+    # values of the planar model since Newton's early stop (docs/model.md N-3), which moved
+    # them by at most 3e-6 (stress) and 3e-5 (stagger) from those pinned before the
+    # cross-section became a lattice (commit 541f1bf): 262.7050127787878, 249.2914310966435,
+    # 251.49139932246288, 250.9612902394448, 257.21756586842724 kPa
+    ("wt", "random", 262.70448509753834, 0.04541065613177257),
+    ("null", "random", 249.29209998097525, 0.14984863097609846),
+    ("0.1", "ecm", 251.49100056719982, 0.11145695425977163),
+    ("0.1", "central", 250.96141849884833, 0.12470768755187274),
+    ("0.2", "nearest_ecm", 257.21789134945567, 0.2379181316790352),
 ])
 def test_planar_results_are_unchanged(desmin, placement, stress, stagger):
     r = fiber.simulate(fiber.FixedEnd(), fiber.Params(n_myofibrils=6, n_sarcomeres=40),
