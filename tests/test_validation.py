@@ -126,6 +126,22 @@ def test_known_tables_pass_every_finding():
     assert (verdicts == "pass").all(), verdicts[verdicts != "pass"]
 
 
+def test_restoring_a_deficit_that_is_not_there_fails():
+    """Partial-desmin attenuations that would pass, of a 0.1 % wild-type/null gap within the
+    seed noise (Welch p ~ 0.9): findings 2-4 and 12 fail under both force definitions, and say
+    why; the rest keep their verdicts."""
+    tables = _known_tables()
+    tables["fixed_end_stress"] = _stress(wt=WT_KPA, null=WT_KPA - 0.1)
+    report = validation.findings(tables).set_index("id")
+    for force in ("myofibril", "total"):
+        for fid in ("1", "2", "3", "4", "12"):
+            row = report.loc[f"{fid} [{force} force]"]
+            assert row["verdict"] == "fail", (fid, force)
+            if fid != "1":
+                assert "no deficit to restore" in row["model"]
+    assert (report.drop([i for i in ALL_IDS if "force]" in i])["verdict"] == "pass").all()
+
+
 def _set(table, column, values):
     def edit(t):
         t[table] = t[table].copy()

@@ -60,10 +60,12 @@ def _desmin_findings(stress: pd.DataFrame, force: str) -> list[dict]:
     rows.append(_row("1" + tag, "desmin-null fixed-end stress below wild type", "~20 % (experiments 10-20 %)",
                      f"{_pm(deficit, ' %')}; Welch p = {p:.2g}", "10-30 %",
                      10 <= deficit.mean() <= 30))
-    if p > ALPHA:
-        note = " (the wild-type/null gap itself is not significant, so these attenuations are noise)"
-    else:
-        note = ""
+    # Findings 2-4 and 12 are about restoring the deficit: without a significant one there is
+    # nothing to restore and an attenuation (a ratio to a gap within the noise) reproduces
+    # nothing, so those findings fail whatever their attenuations say.
+    gap = p <= ALPHA
+    note = "" if gap else (" (the wild-type/null gap itself is not significant: no deficit to "
+                           "restore, so these attenuations are noise and the finding fails)")
     if "desmin" not in set(stress["study"]):
         return rows + [_not_run("2-4" + tag, "partial desmin (Fig 7)", "see paper", "", "desmin study disabled")]
     summ = aggregate.desmin_summary(stress, value=col)
@@ -90,7 +92,7 @@ def _desmin_findings(stress: pd.DataFrame, force: str) -> list[dict]:
                      f"ECM {fmt('ecm', 0.01)}; random {fmt('random', 0.01)}; central {fmt('central', 0.01)}"
                      + note,
                      "ECM 25-55 %, random 0-25 %, central < 10 % and p > 0.05 vs null; ordering",
-                     bool(25 <= ecm <= 55 and 0 <= rnd <= 25 and cen < 10
+                     bool(gap and 25 <= ecm <= 55 and 0 <= rnd <= 25 and cen < 10
                           and p_vs("central", 0.01, "null") > ALPHA and ecm > rnd > cen)))
     e50, r50, c50 = att("ecm", 0.5), att("random", 0.5), att("central", 0.5)
     rows.append(_row("3" + tag, "50 % desmin: ECM ~97 %, random ~88 %; central only at 90 %",
@@ -98,16 +100,17 @@ def _desmin_findings(stress: pd.DataFrame, force: str) -> list[dict]:
                      f"ECM {fmt('ecm', 0.5)}; random {fmt('random', 0.5)}; central {fmt('central', 0.5)}; "
                      f"central at 90 % {fmt('central', 0.9)}" + note,
                      "ECM >= 90 %, random 75-97 %, central at 50 % below random, at 90 % >= 75 %",
-                     bool(e50 >= 90 and 75 <= r50 <= 97 and c50 < r50 and att("central", 0.9) >= 75)))
-    ok = p_vs("ecm", 0.9, "wt") > ALPHA and p_vs("random", 0.9, "wt") > ALPHA
+                     bool(gap and e50 >= 90 and 75 <= r50 <= 97 and c50 < r50
+                          and att("central", 0.9) >= 75)))
+    ok = gap and p_vs("ecm", 0.9, "wt") > ALPHA and p_vs("random", 0.9, "wt") > ALPHA
     rows.append(_row("4" + tag, "90 % desmin (ECM, random) not different from wild type",
                      "not significant", f"ECM {fmt('ecm', 0.9)}; random {fmt('random', 0.9)}" + note,
                      "Welch p > 0.05 vs wild type", bool(ok)))
-    rows.append(_interface_finding(summ, tag, note))
+    rows.append(_interface_finding(summ, tag, note, gap))
     return rows
 
 
-def _interface_finding(summ: pd.DataFrame, tag: str, note: str) -> dict:
+def _interface_finding(summ: pd.DataFrame, tag: str, note: str, gap: bool) -> dict:
     """Finding 12 (Discussion): the links at the ECM interfaces, exactly, restore nearly all."""
     fid, text = "12" + tag, "the ECM-interface links alone (~20 % desmin) restore nearly all of the deficit"
     paper = "stress rises steeply until all ECM-interface links are present (~20 %), then levels off"
@@ -120,7 +123,7 @@ def _interface_finding(summ: pd.DataFrame, tag: str, note: str) -> dict:
     att = 100 * r["attenuation"]
     return _row(fid, text, paper, f"{att:.0f} % with the {r['desmin_percent']:.1f} % of links at the "
                 f"ECM interfaces (p vs null {r['p_vs_null']:.2g}, vs wt {r['p_vs_wt']:.2g})" + note,
-                tol, bool(att >= 75))
+                tol, bool(gap and att >= 75))
 
 
 def _ends_and_middle(stats: pd.DataFrame, mean_col: str) -> tuple[bool, str]:
