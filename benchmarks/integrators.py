@@ -13,7 +13,8 @@ stress and final mean stagger. Acceptance: default < 1 s (3 s on the descending 
 ratio >= 50, stress within 0.5 %, stagger within 2 %.
 
 ``--seeds N`` runs seeds 1..N once each with both integrators and compares the seed means
-(Welch's SE of the difference) as well as each seed: on the descending limb a wild-type run's
+(Welch's SE of the difference) and the per-seed differences (paired: the same seed is the same
+fiber, so their SE shows a bias the seed-to-seed spread hides): on the descending limb a wild-type run's
 stress depends on the order of a cascade of pops that round-off can change (docs/model.md N-3),
 so one seed cannot show agreement there, N seeds can. ``--reference FILE`` reuses the paper
 scheme's runs from an earlier ``--seeds`` output of the same case (refused if its parameters
@@ -93,6 +94,9 @@ def seeds(n: int, sl: float, conditions: list[str], out: str, reference: str | N
         se = (line["default_stress_kPa_sd"] ** 2 + line["paper_stress_kPa_sd"] ** 2) ** 0.5 / len(mine) ** 0.5
         line["mean_stress_diff_percent"] = 100 * (line["default_stress_kPa"] / line["paper_stress_kPa"] - 1)
         line["mean_stress_diff_se_percent"] = 100 * se / line["paper_stress_kPa"]
+        # the same seed is the same fiber under both integrators: the paired differences
+        # show a bias the spread over seeds would hide
+        line["stress_diff_se_percent"] = line["stress_diff_percent_sd"] / len(mine) ** 0.5
         line["default_wall_max_s"] = max(r["default_wall_s"] for r in mine)
         summary.append(line)
     Path(out).parent.mkdir(parents=True, exist_ok=True)
@@ -105,7 +109,8 @@ def seeds(n: int, sl: float, conditions: list[str], out: str, reference: str | N
         print(f"| {r['condition']} | {r['n']} | {r['default_stress_kPa']:.1f} ± {r['default_stress_kPa_sd']:.1f} | "
               f"{r['paper_stress_kPa']:.1f} ± {r['paper_stress_kPa_sd']:.1f} | "
               f"{r['mean_stress_diff_percent']:+.2f} ± {r['mean_stress_diff_se_percent']:.2f} (SE) | "
-              f"{r['stress_diff_percent']:+.2f} ± {r['stress_diff_percent_sd']:.2f} (SD) | "
+              f"{r['stress_diff_percent']:+.2f} ± {r['stress_diff_percent_sd']:.2f} (SD), "
+              f"± {r['stress_diff_se_percent']:.2f} (SE) | "
               f"{r['default_wall_s']:.1f}, {r['default_wall_max_s']:.1f} |")
 
 
