@@ -4,7 +4,7 @@
 targets: [global_sensitivity]
 # The screening mesh: 5 x 100, the mesh check's 0.5x (same qualitative effects, finding 11). At
 # the paper's 10 x 200 part of the factor space pops sarcomeres through the whole activation
-# (a point there takes ~25 min, docs/pipeline.md); delete this block for 10 x 200 on a cluster.
+# (such a point takes minutes, docs/pipeline.md); delete this block for 10 x 200 on a cluster.
 model:
   n_myofibrils: 5
   n_sarcomeres: 100
