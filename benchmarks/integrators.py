@@ -17,8 +17,8 @@ ratio >= 50, stress within 0.5 %, stagger within 2 %.
 fiber, so their SE shows a bias the seed-to-seed spread hides): on the descending limb a wild-type run's
 stress depends on the order of a cascade of pops that round-off can change (docs/model.md N-3),
 so one seed cannot show agreement there, N seeds can. ``--reference FILE`` reuses the paper
-scheme's runs from an earlier ``--seeds`` output of the same case (refused if its parameters
-or protocol differ) to judge a changed default integrator without rerunning them.
+scheme's runs from an earlier ``--seeds`` output of the same case (refused if its parameters,
+package version or SL differ) to judge a changed default integrator without rerunning them.
 
 ``--peer BDF|Radau`` instead times what a Python user would write without fiber's
 integrators: ``scipy.integrate.solve_ivp`` with the Jacobian's sparsity pattern on the same
