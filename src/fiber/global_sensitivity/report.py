@@ -290,7 +290,8 @@ def to_markdown(morris_points: pd.DataFrame, morris: pd.DataFrame, selected: Seq
     lines += ["## Findings over the sampled space", "",
               f"Over all {len(allpts)} points (both stages). With 2 seeds a Welch test has little power: "
               "5a and 8 (significance at every SL or time) then fail almost everywhere and 4 "
-              "(no difference from wild type) passes easily; the counts below are read with that in mind.", "",
+              "(no difference from wild type) passes wherever the deficit itself is significant; the counts "
+              "below are read with that in mind.", "",
               *_verdict_rates(allpts), "",
               "Points passing the most findings:", "",
               "| stage point | passes | failed findings | deficit [%] | 1 % ECM [%] | 50 % random [%] | interfaces [%] |",
