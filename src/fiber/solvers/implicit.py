@@ -32,7 +32,7 @@ from ..linalg.sparse import pcg
 from .base import MAX_LENGTH_UM, MIN_LENGTH_UM, Integrator
 
 MIN_STEP_S = 1e-12  # a step this small after rejections means the state cannot be continued
-SAFETY = 4.0  # margin on Newton's predicted contraction (the next step's may be worse)
+CONTRACTION_MARGIN = 4.0  # on Newton's predicted error (the next solve's c may be larger)
 
 
 # Outcome of one Newton solve (_newton's third return value) and how a failure reads.
@@ -64,8 +64,9 @@ def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, li
 
     Converged means the error left after the last update is below ``tol``: either that update
     was (the error then is far smaller still), or Newton's quadratic contraction predicts it,
-    ``c |dx|^2 < tol``, with ``c = |dx_k| / |dx_{k-1}|^2`` measured on the last solve that took
-    two or more iterations and kept in ``contraction[0]`` (0: not known yet). That spares the
+    ``c |dx|^2 < tol``, with ``c = |dx_k| / |dx_{k-1}|^2`` from the last two successive updates
+    of any solve, kept in ``contraction[0]`` (0: not known yet, or after a solve that did not
+    converge). That spares the
     iteration whose only purpose is to show the previous one was small (docs/model.md N-3).
     """
     worst = 0
@@ -104,7 +105,7 @@ def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, li
         if it > 1 and previous > 0.0:
             contraction[0] = step / (previous * previous)
         converged = step < tol or (contraction[0] > 0.0
-                                   and SAFETY * contraction[0] * step * step < tol)
+                                   and CONTRACTION_MARGIN * contraction[0] * step * step < tol)
         previous = step
         if converged:
             update_contractile(x, lce_hist, h, p_act, mesh, lce)
