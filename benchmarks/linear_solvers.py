@@ -95,7 +95,7 @@ def dump(case: str, out: Path, solver: str = "mg") -> list[Path]:
         pa = 0.0 if t_act is None else activation(s.t + h - t_act, mesh.p0, mesh.tau_act)
         g = s.grips_at(s.t)
         assemble_implicit(s.x.copy(), s.x.copy(), g, g, s.lce.copy(), s.lce.copy(), h, pa, mesh,
-                          res, ab, lk, True)
+                          res, ab, lk, True, np.zeros(s.lce.size))
         f = out / f"{geometry}{R}x{N}_{tag}.npz"
         np.savez(f, ab=ab, lk=lk, la=mesh.links.a, lb=mesh.links.b, k=mesh.links.k,
                  nrow=mesh.nrow, rhs=res, h=h)
@@ -142,7 +142,7 @@ def dump_stretched(case: str, out: Path, sl_um: float = 3.0,
         lc = lce - short
         x_hist = x - 1e-4 * np.random.default_rng(2).normal(size=n)  # a broadband residual
         assemble_implicit(x, x_hist, grips, grips, lc.copy(), lc.copy(), h, pa, mesh, res, ab,
-                          lk, True)
+                          lk, True, np.zeros(lc.size))
         f = out / f"{geometry}{R}x{N}_{tag}.npz"
         np.savez(f, ab=ab, lk=lk, la=mesh.links.a, lb=mesh.links.b, k=mesh.links.k,
                  nrow=mesh.nrow, rhs=res, h=h)

@@ -86,7 +86,8 @@ def _newton_once(mesh, x, x_hist, grips, lce_hist, lce, p_act_nN, solver="banded
     else:
         lin = (np.zeros((n, mesh.nrow + 1)), np.zeros(0), np.zeros((0, 0)), False, 0.0, 0,
                multigrid.empty())
-    return _newton(x, x_hist, grips, grips, lce_hist, lce, 1e-3, p_act_nN, mesh, np.zeros(n),
+    return _newton(x, x_hist, grips, grips, lce_hist, lce, np.zeros(lce.size), 1e-3, p_act_nN,
+                   mesh, np.zeros(n),
                    lin, tol, 12, np.zeros(4, np.int64),
                    np.zeros(1) if contraction is None else contraction)
 
@@ -144,6 +145,21 @@ def test_newton_stops_after_one_update_only_when_its_contraction_predicts_conver
                                      contraction=c)
         assert status == CONVERGED and it == iterations
         assert np.abs(x - exact).max() < 1e-6 and np.abs(lce - lce_exact).max() < 1e-6
+
+
+@pytest.mark.parametrize("m", [2, 3])
+def test_error_estimate_difference_is_the_leading_coefficient(m):
+    """The local error estimate's highest divided difference through m + 1 unevenly spaced
+    points of a degree-m polynomial is its leading coefficient, for every component."""
+    from fiber.solvers.implicit import _highest_difference
+    rng = np.random.default_rng(m)
+    ts = np.cumsum(rng.uniform(1e-4, 3e-3, m + 1)) + 2.0
+    coeffs = rng.normal(size=(m + 1, 5)) * np.logspace(m, 0, m + 1)[:, None]
+    values = np.array([sum(c * t ** (m - d) for d, c in enumerate(coeffs)) for t in ts])
+    hist = np.vstack([np.zeros((1, 5)), values[:m]])  # history starts at row 1
+    out = np.empty(5)
+    _highest_difference(ts, hist, 1, values[m], m, out)
+    np.testing.assert_allclose(out, coeffs[0], rtol=1e-6)
 
 
 def test_non_finite_trial_state_is_a_rejected_step():

@@ -14,7 +14,7 @@ from fiber.constitutive import (
     passive_tension,
     solve_contractile,
 )
-from fiber.kernels import assemble_implicit, elastic_forces
+from fiber.kernels import advance_contractile, assemble_implicit, elastic_forces
 from fiber.linalg.banded import add_spring, cholesky, solve
 from fiber.mesh import build
 
@@ -157,6 +157,11 @@ def test_condensed_contractile_tangent(length_um, hist_um, h_s, p_act_nN):
     fd = _central(force, length_um, 1e-7)
     assert df == pytest.approx(fd, rel=1e-5)
     assert df < S  # the CE softens the SE (on the descending limb beyond Vmax even below 0)
+    # and the SE's share of the tangent is how the CE length follows (advance_contractile)
+    def ce_length(sl):
+        return solve_contractile(sl, hist_um, h_s, p_act_nN, S, PTS, VALS, VMAX, HILL_A, GMAX,
+                                 KAPPA, hist_um)[0]
+    assert 1.0 - df / S == pytest.approx(_central(ce_length, length_um, 1e-7), rel=1e-5, abs=1e-9)
 
 
 # --- the assembled Newton matrix vs the finite-difference Jacobian -----------------------------
@@ -183,7 +188,7 @@ def _assemble(mesh, x, x_hist, grips, grips_hist, lce_hist, h, p_act):
     res, ab = np.zeros(n), np.zeros((n, mesh.nrow + 1))
     lce = lce_hist.copy()
     assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab,
-                      np.zeros(0), False)
+                      np.zeros(0), False, np.zeros(lce.size))
     return res, ab, lce
 
 
@@ -267,6 +272,30 @@ def test_assembled_matrix_is_the_jacobian_of_the_residual(p_act_nN):
         fd_ce = -jac[a, b] - passive - mesh.c[2] / h
         assert abs(ce) > 1.0
         assert ce == pytest.approx(fd_ce, rel=1e-5)
+
+
+def test_ce_lengths_follow_a_node_update_to_second_order():
+    """advance_contractile moves each CE along dLce/dL: against solving every CE afresh at the
+    updated nodes its error must shrink as |dx|^2 (a wrong slope leaves a first-order error)."""
+    mesh, x, x_hist, grips, grips_hist, lce_hist = _active_state(seed=6)
+    h = 2e-3
+    n = x.size
+    res, ab = np.zeros(n), np.zeros((n, mesh.nrow + 1))
+    lce, dlce = lce_hist.copy(), np.zeros(lce_hist.size)
+    assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, 100.0, mesh, res, ab,
+                      np.zeros(0), False, dlce)
+    direction = np.random.default_rng(7).normal(size=n)
+    errors, moved = [], []
+    for size in (1e-4, 1e-5):
+        dx = size * direction
+        linear = lce.copy()
+        advance_contractile(dx, dlce, mesh, linear)
+        exact = _assemble(mesh, x + dx, x_hist, grips, grips_hist, lce_hist, h, 100.0)[2]
+        errors.append(np.abs(linear - exact).max())
+        moved.append(np.abs(exact - lce).max())
+    assert moved[1] > 1e-6  # the CEs do move with the nodes
+    assert errors[1] < 1e-2 * moved[1]  # near v = 0 the FV curvature is large (kappa)
+    assert errors[1] < errors[0] / 30  # second order: 100x for 10x smaller
 
 
 def test_elastic_forces_is_the_residual_without_viscosity():

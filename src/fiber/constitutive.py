@@ -134,7 +134,7 @@ def solve_contractile(length_um, lce_hist, h_eff, p_act, s, pts, vals, vmax, hil
                 x = x_new
                 d = dres
                 break
-            if lo < x_new < hi:
+            if lo < x_new <= hi:  # hi itself is the root of a CE beyond overlap (no force)
                 x = x_new
                 continue
         if hi - lo < 1e-12:

@@ -40,49 +40,58 @@ def drive(t_s, t_on_s, t_off_s, p0, tau_act, tau_relax):
 
 @njit(**_JIT)
 def assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab, lk,
-                      sparse):
+                      sparse, dlce):
     """Residual and tangent of one implicit step ``A (x - x_hist)/h = F(x)``.
 
     ``res`` receives the net force on every node, ``ab`` (and ``lk``) the SPD matrix
     ``A/h + K`` (K the consistent stiffness with each CE condensed out) in band storage, or
     with ``sparse`` in the storage of :mod:`fiber.linalg.sparse`; ``lce`` the CE lengths
-    solved for the sarcomere lengths of ``x`` (``lce`` on entry is the guess).
+    solved for the sarcomere lengths of ``x`` (``lce`` on entry is the guess) and ``dlce``
+    their slopes dLce/dL (:func:`advance_contractile`).
     """
     nrow = mesh.nrow
     n_el = mesh.n_elem
+    # the mesh's arrays as locals: read through the tuple inside the loops, each access takes
+    # and drops a reference (an atomic operation), ~10 % of the assembly
+    t_k, t_c, t_rest, ce_row = mesh.t_k, mesh.t_c, mesh.t_rest, mesh.ce_row
+    pp, mm, lam, lin_k, lin_rest, cc = mesh.p, mesh.m, mesh.lam, mesh.lin_k, mesh.lin_rest, mesh.c
+    cap, lt_x, lt_y = mesh.ce_capacity, mesh.lt_x, mesh.lt_y
+    s_se, vmax, hill_a, g_max, kappa = mesh.s, mesh.vmax, mesh.hill_a, mesh.g_max, mesh.kappa
     res[:] = 0.0
     ab[:] = 0.0
     for r in range(nrow):
         # tendons: grip -> node 0 and node N -> grip
-        if mesh.t_k[r] > 0.0:
+        if t_k[r] > 0.0:
             a = r
             length = x[a] - grips[0]
             rate = (length - (x_hist[a] - grips_hist[0])) / h
-            res[a] -= mesh.t_k[r] * (length - mesh.t_rest[r]) + mesh.t_c[r] * rate
-            ab[a, 0] += mesh.t_k[r] + mesh.t_c[r] / h
+            res[a] -= t_k[r] * (length - t_rest[r]) + t_c[r] * rate
+            ab[a, 0] += t_k[r] + t_c[r] / h
             b = n_el * nrow + r
             length = grips[1] - x[b]
             rate = (length - (grips_hist[1] - x_hist[b])) / h
-            res[b] += mesh.t_k[r] * (length - mesh.t_rest[r]) + mesh.t_c[r] * rate
-            ab[b, 0] += mesh.t_k[r] + mesh.t_c[r] / h
-        q0 = mesh.ce_row[r] * n_el
+            res[b] += t_k[r] * (length - t_rest[r]) + t_c[r] * rate
+            ab[b, 0] += t_k[r] + t_c[r] / h
+        q0 = ce_row[r] * n_el
         for e in range(n_el):
             a = e * nrow + r
             b = a + nrow
             length = x[b] - x[a]
-            pt, dpt = passive_tension(length, mesh.p[r, e], mesh.m[r], mesh.lam[r, e])
-            t = pt + mesh.lin_k[r] * (length - mesh.lin_rest[r, e])
-            t += mesh.c[r] * (length - (x_hist[b] - x_hist[a])) / h
-            kt = dpt + mesh.lin_k[r] + mesh.c[r] / h
+            pt, dpt = passive_tension(length, pp[r, e], mm[r], lam[r, e])
+            t = pt + lin_k[r] * (length - lin_rest[r, e])
+            t += cc[r] * (length - (x_hist[b] - x_hist[a])) / h
+            kt = dpt + lin_k[r] + cc[r] / h
             if q0 >= 0 and p_act <= 0.0:
                 lce[q0 + e] = length  # inactive CE follows its sarcomere, SE unloaded
+                dlce[q0 + e] = 1.0
             elif q0 >= 0:
                 q = q0 + e
                 lce[q], f, df = solve_contractile(
-                    length, lce_hist[q], h, p_act * mesh.ce_capacity[q], mesh.s, mesh.lt_x,
-                    mesh.lt_y, mesh.vmax, mesh.hill_a, mesh.g_max, mesh.kappa, lce[q])
+                    length, lce_hist[q], h, p_act * cap[q], s_se, lt_x, lt_y, vmax, hill_a,
+                    g_max, kappa, lce[q])
                 t += f
                 kt += df
+                dlce[q] = 1.0 - df / s_se  # the SE's share s/d of the condensed tangent
             res[a] += t
             res[b] -= t
             if sparse:
@@ -152,6 +161,26 @@ def update_contractile(x, lce_hist, h, p_act, mesh, lce):
             lce[q] = solve_contractile(
                 length, lce_hist[q], h, p_act * mesh.ce_capacity[q], mesh.s, mesh.lt_x, mesh.lt_y,
                 mesh.vmax, mesh.hill_a, mesh.g_max, mesh.kappa, lce[q])[0]
+
+
+@njit(**_JIT)
+def advance_contractile(dx, dlce, mesh, lce):
+    """Move every CE length along its tangent for the node update ``dx``: lce += dLce/dL dL.
+
+    The last Newton update of an implicit step is accepted without another assembly, so the
+    CE lengths follow it linearly, as in Newton on the uncondensed system: their error is of
+    the order of the nodal error Newton leaves (docs/model.md N-3), and the next step solves
+    each CE afresh from them.
+    """
+    nrow = mesh.nrow
+    n_el = mesh.n_elem
+    for r in range(nrow):
+        q0 = mesh.ce_row[r] * n_el
+        if q0 < 0:
+            continue
+        for e in range(n_el):
+            a = e * nrow + r
+            lce[q0 + e] += dlce[q0 + e] * (dx[a + nrow] - dx[a])
 
 
 @njit(**_JIT)

@@ -18,12 +18,12 @@ import numpy as np
 from numba import njit
 
 from ..kernels import (
+    advance_contractile,
     assemble_implicit,
     drive,
     first_bad_contractile,
     first_bad_length,
     first_non_finite,
-    update_contractile,
 )
 from ..linalg import choose, multigrid
 from ..linalg.banded import cholesky, solve
@@ -52,8 +52,8 @@ DONE, UNDERFLOW, BAD_STATE = range(3)
 
 
 @njit(cache=True, nogil=True)
-def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, lin, tol, max_iter,
-            stats, contraction):
+def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, dlce, h, p_act, mesh, res, lin, tol,
+            max_iter, stats, contraction):
     """Solve one implicit step in place (``lin``: the linear solver's arrays, :func:`_linear`).
 
     Returns ``(iterations, node, status)``: iterations used (negative on failure), the flat
@@ -74,7 +74,7 @@ def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, li
     for it in range(1, max_iter + 1):
         ab, lk, work, sparse, rtol, max_cg, levels = lin
         assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab, lk,
-                          sparse)
+                          sparse, dlce)
         bad = first_non_finite(res)
         if bad >= 0:
             return -it, bad, BAD_FORCE
@@ -108,7 +108,7 @@ def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, li
                                    and CONTRACTION_MARGIN * contraction[0] * step * step < tol)
         previous = step
         if converged:
-            update_contractile(x, lce_hist, h, p_act, mesh, lce)
+            advance_contractile(res, dlce, mesh, lce)  # res holds the last update
             bad = first_bad_contractile(lce, mesh)
             if bad >= 0:
                 return -it, bad, BAD_CE
@@ -151,16 +151,20 @@ def _combine(w, hist, n, out):
 @njit(cache=True, nogil=True)
 def _highest_difference(ts, hist, first, new, m, out):
     """Componentwise highest divided difference through hist[first:first + m] and ``new``
-    at times ts[:m + 1], into ``out``."""
-    tab = np.empty(m + 1)
+    at times ts[:m + 1], into ``out``: sum_k y_k / prod_{j != k} (t_k - t_j), with the
+    weights formed once for all components."""
+    w = np.empty(m + 1)
+    for k in range(m + 1):
+        den = 1.0
+        for j in range(m + 1):
+            if j != k:
+                den *= ts[k] - ts[j]
+        w[k] = 1.0 / den
     for i in range(out.shape[0]):
+        v = w[m] * new[i]
         for k in range(m):
-            tab[k] = hist[first + k, i]
-        tab[m] = new[i]
-        for level in range(1, m + 1):
-            for k in range(m + 1 - level):
-                tab[k] = (tab[k + 1] - tab[k]) / (ts[k + level] - ts[k])
-        out[i] = tab[0]
+            v += w[k] * hist[first + k, i]
+        out[i] = v
 
 
 @njit(cache=True, nogil=True)
@@ -208,6 +212,7 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
     x_hist = np.empty(n)
     lce = np.empty(n_ce)
     lce_hist = np.empty(n_ce)
+    dlce = np.empty(n_ce)
     dx = np.empty(n)
     dl = np.empty(n_ce)
     g_new = np.empty(2)
@@ -255,8 +260,8 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
         _combine(w, hx, nh, x)
         _combine(w, hl, nh, lce)
         p_act = drive(t_new, t_on, t_off, mesh.p0, mesh.tau_act, mesh.tau_relax)
-        it, node, reason = _newton(x, x_hist, g_new, g_hist, lce_hist, lce, h_eff, p_act, mesh,
-                                   res, lin, newton_tol, max_newton, stats, contraction)
+        it, node, reason = _newton(x, x_hist, g_new, g_hist, lce_hist, lce, dlce, h_eff, p_act,
+                                   mesh, res, lin, newton_tol, max_newton, stats, contraction)
         stats[2] += abs(it)
         accepted = it > 0
         factor = 0.25  # after a failed Newton or a non-finite trial state (N-4)
