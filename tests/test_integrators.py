@@ -44,6 +44,27 @@ def test_default_converges_to_the_paper_limit():
     assert errors[0] > errors[1] > errors[2] and errors[-1] < 1e-5, errors
 
 
+def test_tolerances_tighten_only_while_a_sarcomere_pops():
+    """pop_factor applies while an active CE lengthens faster than Vmax (docs/model.md N-3).
+    Activated at 3.4 um the 3 x 10 fiber pops no sarcomere (its passive stretch moves some
+    CEs faster than Vmax, but they are inactive): any factor gives the same run, bit for bit.
+    At 3.6 um sarcomeres pop, and the tighter tolerance takes more steps."""
+    def run(sl_um, factor):
+        protocol = fiber.FixedEnd(sl_activation_um=sl_um, activation_duration_s=0.5)
+        r = fiber.simulate(protocol, TINY, fiber.Desmin(), seed=2, pop_factor=factor)
+        return r.summary, r.sarcomeres.sl_final_um.to_numpy()
+
+    (calm, calm_sl), (calm_tight, calm_tight_sl) = run(3.4, 1.0), run(3.4, 0.25)
+    assert calm_sl.max() < 3.9  # nothing popped
+    assert calm_tight["n_steps"] == calm["n_steps"] and np.array_equal(calm_tight_sl, calm_sl)
+    assert calm_tight["fixed_end_stress_kPa"] == calm["fixed_end_stress_kPa"]
+    (pops, pops_sl), (pops_tight, _) = run(3.6, 1.0), run(3.6, 0.25)
+    assert (pops_sl > 3.9).sum() >= 3
+    assert pops_tight["n_steps"] > 1.2 * pops["n_steps"]
+    with pytest.raises(fiber.ParameterError, match="pop_factor"):
+        run(3.6, 0.0)
+
+
 def test_paper_scheme_refuses_unstable_steps():
     with pytest.raises(fiber.ParameterError, match="dt_s"):
         fiber.simulate(QUICK, TINY, fiber.Desmin(), seed=0, integrator="paper", dt_s=2e-3)

@@ -195,7 +195,8 @@ def _ce_node(q, mesh):
 
 @njit(cache=True, nogil=True)
 def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newton, grips0, gv,
-             t0, t_on, t_off, mesh, vel, res, lin, stats, fail, contraction):
+             t0, t_on, t_off, mesh, vel, res, lin, stats, fail, contraction, pop_factor,
+             popping):
     """Adaptive steps from the newest history point until ``t_stop``, compiled end to end.
 
     The history ``(ht, hx, hl)[:nh]`` (oldest first, at most 3 points) holds the last accepted
@@ -205,6 +206,9 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
     ``t_on``/``t_off`` bound the stimulation (:func:`~fiber.kernels.drive`, NaN for none).
     Returns ``(nh, h, code)``: ``DONE``, or ``UNDERFLOW`` /
     ``BAD_STATE`` with ``fail = (time, node, reason)`` of the attempt that stops the run.
+    While a sarcomere pops (``popping[0]``: over the last accepted step some active CE
+    lengthened faster than Vmax) both tolerances are multiplied by ``pop_factor``
+    (docs/model.md N-3).
     """
     n = hx.shape[1]
     n_ce = hl.shape[1]
@@ -260,8 +264,10 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
         _combine(w, hx, nh, x)
         _combine(w, hl, nh, lce)
         p_act = drive(t_new, t_on, t_off, mesh.p0, mesh.tau_act, mesh.tau_relax)
+        tight = pop_factor if popping[0] > 0.0 else 1.0
         it, node, reason = _newton(x, x_hist, g_new, g_hist, lce_hist, lce, dlce, h_eff, p_act,
-                                   mesh, res, lin, newton_tol, max_newton, stats, contraction)
+                                   mesh, res, lin, newton_tol * tight, max_newton, stats,
+                                   contraction)
         stats[2] += abs(it)
         accepted = it > 0
         factor = 0.25  # after a failed Newton or a non-finite trial state (N-4)
@@ -279,7 +285,7 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
                 scale = h_eff * step * (t_new - ht[nh - 2])
             ex, ix = _largest(dx)
             el, il = _largest(dl)
-            err = scale * max(ex, el) / atol
+            err = scale * max(ex, el) / (atol * tight)
             if not err <= 1.0:  # NaN too
                 accepted = False
                 if err > 1.0:
@@ -302,6 +308,12 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
             return nh, h, BAD_STATE
         for i in range(n):
             vel[i] = (x[i] - x_hist[i]) / h_eff
+        if tight < 1.0:
+            stats[4] += 1
+        fastest = 0.0  # the fastest lengthening of an active CE over the step (a passive one
+        for q in range(n_ce):  # follows its sarcomere, at any speed a stretch imposes)
+            fastest = max(fastest, lce[q] - hl[nh - 1, q])
+        popping[0] = 1.0 if p_act > 0.0 and fastest > mesh.vmax * step else 0.0
         if nh == 3:  # drop the oldest point
             for k in range(2):
                 ht[k] = ht[k + 1]
@@ -333,6 +345,12 @@ class ImplicitIntegrator(Integrator):
     Cholesky, ``pcg`` (row-block preconditioned CG to a relative residual ``pcg_rtol``), ``mg``
     (CG preconditioned by a multigrid V-cycle across the rows, same tolerance), or ``auto``
     by the number of rows (docs/model.md N-7).
+
+    ``pop_factor`` multiplies both tolerances while a sarcomere pops (over the last accepted
+    step some active CE lengthened faster than Vmax): at the default tolerances a wild-type cascade of
+    pops on the descending limb comes out ~1 % high against the paper scheme, at a quarter of
+    them it agrees within the seed scatter (docs/model.md N-3). ``n_popping_steps`` counts the
+    steps taken so.
     """
 
     name = "default"
@@ -340,8 +358,13 @@ class ImplicitIntegrator(Integrator):
 
     def __init__(self, mesh, atol_um: float = 2e-5, h0_s: float = 2e-5, h_max_s: float = 0.05,
                  newton_tol_um: float = 1e-6, max_newton: int = 12, linear_solver: str = "auto",
-                 pcg_rtol: float = 1e-6, pcg_max_iter: int = 1000):
+                 pcg_rtol: float = 1e-6, pcg_max_iter: int = 1000, pop_factor: float = 0.25):
         super().__init__(mesh)
+        if not 0.0 < pop_factor <= 1.0:
+            from ..errors import ParameterError
+            raise ParameterError(f"pop_factor: must be in (0, 1] (got {pop_factor!r})")
+        self.pop_factor = float(pop_factor)
+        self.n_popping_steps = 0  # accepted steps taken at the tighter tolerances
         self.linear_solver = choose(linear_solver, mesh.nrow)
         self.atol = atol_um
         self.h0 = h0_s
@@ -365,16 +388,18 @@ class ImplicitIntegrator(Integrator):
         self._hl = np.zeros((3, n_ce))
         self._nh = 0
         self._vel = np.zeros(n)
-        self._stats = np.zeros(4, np.int64)
+        self._stats = np.zeros(5, np.int64)
         self.n_linear_iterations = 0
         self._fail = np.zeros(3)
         self._contraction = np.zeros(1)  # Newton's quadratic contraction constant (_newton)
+        self._popping = np.zeros(1)  # 1 while a CE lengthens faster than Vmax (_advance)
 
     def start_phase(self, t0, x, lce, grips, grip_velocity, t_activation, t_relaxation=None):
         super().start_phase(t0, x, lce, grips, grip_velocity, t_activation, t_relaxation)
         self._restart(t0, self.x, self.lce)
         self.h = self.h0
         self._contraction[0] = 0.0  # a phase boundary is a kink: measure afresh
+        self._popping[0] = 0.0
 
     def _restart(self, t, x, lce):
         """Start the step history afresh at one point."""
@@ -403,7 +428,9 @@ class ImplicitIntegrator(Integrator):
         self._nh, self.h, code = _advance(
             self._ht, self._hx, self._hl, self._nh, self.h, t_stop, exact, self.atol, self.h_max,
             self.newton_tol, self.max_newton, self.grips0, self.grip_velocity, self.t0, t_on, t_off,
-            self.mesh, self._vel, self._res, self._lin, stats, self._fail, self._contraction)
+            self.mesh, self._vel, self._res, self._lin, stats, self._fail, self._contraction,
+            self.pop_factor, self._popping)
+        self.n_popping_steps += int(stats[4])
         self.n_steps += int(stats[0])
         self.n_rejected += int(stats[1])
         self.n_iterations += int(stats[2])

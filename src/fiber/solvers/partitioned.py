@@ -109,6 +109,7 @@ class PartitionedIntegrator(Integrator):
         self.n_rejected = sum(part.n_rejected for part, *_ in self.parts)
         self.n_iterations = sum(part.n_iterations for part, *_ in self.parts)
         self.n_linear_iterations = sum(getattr(part, "n_linear_iterations", 0) for part, *_ in self.parts)
+        self.n_popping_steps = sum(getattr(part, "n_popping_steps", 0) for part, *_ in self.parts)
 
     @staticmethod
     def _call(rows: np.ndarray, method, *args) -> None:
