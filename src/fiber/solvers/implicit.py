@@ -310,8 +310,10 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
             vel[i] = (x[i] - x_hist[i]) / h_eff
         if tight < 1.0:
             stats[4] += 1
-        fastest = 0.0  # the fastest lengthening of an active CE over the step (a passive one
-        for q in range(n_ce):  # follows its sarcomere, at any speed a stretch imposes)
+        # a pop: an active CE lengthening faster than Vmax over the step (a passive CE follows
+        # its sarcomere at whatever speed a stretch imposes)
+        fastest = 0.0
+        for q in range(n_ce):
             fastest = max(fastest, lce[q] - hl[nh - 1, q])
         popping[0] = 1.0 if p_act > 0.0 and fastest > mesh.vmax * step else 0.0
         if nh == 3:  # drop the oldest point
