@@ -348,11 +348,11 @@ class ImplicitIntegrator(Integrator):
     (CG preconditioned by a multigrid V-cycle across the rows, same tolerance), or ``auto``
     by the number of rows (docs/model.md N-7).
 
-    ``pop_factor`` multiplies both tolerances while a sarcomere pops (over the last accepted
-    step some active CE lengthened faster than Vmax): at the default tolerances a wild-type cascade of
-    pops on the descending limb comes out ~1 % high against the paper scheme, at a quarter of
-    them it agrees within the seed scatter (docs/model.md N-3). ``n_popping_steps`` counts the
-    steps taken so.
+    ``pop_factor`` (default 1: off) multiplies both tolerances while a sarcomere pops (over the
+    last accepted step some active CE lengthened faster than Vmax), for studies of single pops;
+    a wild-type cascade's stress agrees with the paper scheme over 20 seeds at 1 as at 0.25,
+    which takes 1.6x the steps (docs/model.md N-3). ``n_popping_steps`` counts the steps taken
+    at the tighter tolerances.
     """
 
     name = "default"
@@ -360,7 +360,7 @@ class ImplicitIntegrator(Integrator):
 
     def __init__(self, mesh, atol_um: float = 2e-5, h0_s: float = 2e-5, h_max_s: float = 0.05,
                  newton_tol_um: float = 1e-6, max_newton: int = 12, linear_solver: str = "auto",
-                 pcg_rtol: float = 1e-6, pcg_max_iter: int = 1000, pop_factor: float = 0.25):
+                 pcg_rtol: float = 1e-6, pcg_max_iter: int = 1000, pop_factor: float = 1.0):
         super().__init__(mesh)
         if not 0.0 < pop_factor <= 1.0:
             from ..errors import ParameterError
