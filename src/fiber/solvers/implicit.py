@@ -394,7 +394,7 @@ class ImplicitIntegrator(Integrator):
         self.n_linear_iterations = 0
         self._fail = np.zeros(3)
         self._contraction = np.zeros(1)  # Newton's quadratic contraction constant (_newton)
-        self._popping = np.zeros(1)  # 1 while a CE lengthens faster than Vmax (_advance)
+        self._popping = np.zeros(1)  # 1 while an active CE lengthens faster than Vmax (_advance)
 
     def start_phase(self, t0, x, lce, grips, grip_velocity, t_activation, t_relaxation=None):
         super().start_phase(t0, x, lce, grips, grip_velocity, t_activation, t_relaxation)
