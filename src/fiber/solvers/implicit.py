@@ -310,12 +310,13 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
             vel[i] = (x[i] - x_hist[i]) / h_eff
         if tight < 1.0:
             stats[4] += 1
-        # a pop: an active CE lengthening faster than Vmax over the step (a passive CE follows
-        # its sarcomere at whatever speed a stretch imposes)
-        fastest = 0.0
-        for q in range(n_ce):
-            fastest = max(fastest, lce[q] - hl[nh - 1, q])
-        popping[0] = 1.0 if p_act > 0.0 and fastest > mesh.vmax * step else 0.0
+        if pop_factor < 1.0:  # off by default: the hot loop does not look for pops then
+            # a pop: an active CE lengthening faster than Vmax over the step (a passive CE
+            # follows its sarcomere at whatever speed a stretch imposes)
+            fastest = 0.0
+            for q in range(n_ce):
+                fastest = max(fastest, lce[q] - hl[nh - 1, q])
+            popping[0] = 1.0 if p_act > 0.0 and fastest > mesh.vmax * step else 0.0
         if nh == 3:  # drop the oldest point
             for k in range(2):
                 ht[k] = ht[k + 1]
