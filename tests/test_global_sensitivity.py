@@ -139,6 +139,21 @@ def test_points_are_the_salib_sample_and_deterministic():
     assert {k for p in sobol for k in p.overrides} <= {"desmin_modulus_MPa", "ecm_stress_at_slmax_kPa"}
 
 
+def test_the_paper_mesh_overlay_screens_around_10_x_200():
+    study = GlobalStudy.from_yaml(REPO / "config" / "config.yaml", REPO / "config" / "global.yaml",
+                                  REPO / "config" / "global_paper_mesh.yaml")
+    (base,) = study.points("default")
+    params = fiber.Params.create(**base.overrides)
+    assert (params.n_myofibrils, params.n_sarcomeres) == (10, 200)
+    # the mesh factors span Table 1's +-10 % of that mesh (docs/model.md G-1)
+    sizes = {fiber.Params.create(**p.overrides).n_sarcomeres for p in study.points("morris")}
+    assert min(sizes) >= 180 and max(sizes) <= 220 and len(sizes) > 1
+    # and the screening mesh without the overlay
+    small = GlobalStudy.from_yaml(REPO / "config" / "config.yaml", REPO / "config" / "global.yaml")
+    (base,) = small.points("default")
+    assert fiber.Params.create(**base.overrides).n_sarcomeres == 100
+
+
 def test_default_point_is_the_base_parameter_set():
     c = _config()
     c["model"] = {"n_myofibrils": 4}
