@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..errors import ParameterError
 from ..kernels import (
     advance_contractile,
     assemble_implicit,
@@ -202,7 +203,8 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
     The history ``(ht, hx, hl)[:nh]`` (oldest first, at most 3 points) holds the last accepted
     times, positions and CE lengths and is updated in place. With ``exact`` the steps end
     exactly at ``t_stop`` (a phase end), otherwise at the first step past it (a sample time,
-    read by dense output). ``stats`` counts steps, rejections, Newton and PCG iterations;
+    read by dense output). ``stats`` counts steps, rejections, Newton and PCG iterations and
+    steps at the tighter tolerances of a pop;
     ``t_on``/``t_off`` bound the stimulation (:func:`~fiber.kernels.drive`, NaN for none).
     Returns ``(nh, h, code)``: ``DONE``, or ``UNDERFLOW`` /
     ``BAD_STATE`` with ``fail = (time, node, reason)`` of the attempt that stops the run.
@@ -364,7 +366,6 @@ class ImplicitIntegrator(Integrator):
                  pcg_rtol: float = 1e-6, pcg_max_iter: int = 1000, pop_factor: float = 1.0):
         super().__init__(mesh)
         if not 0.0 < pop_factor <= 1.0:
-            from ..errors import ParameterError
             raise ParameterError(f"pop_factor: must be in (0, 1] (got {pop_factor!r})")
         self.pop_factor = float(pop_factor)
         self.n_popping_steps = 0  # accepted steps taken at the tighter tolerances
