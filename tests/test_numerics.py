@@ -15,7 +15,7 @@ from fiber.constitutive import (
     solve_contractile,
 )
 from fiber.kernels import advance_contractile, assemble_implicit, elastic_forces
-from fiber.linalg.banded import add_spring, cholesky, solve
+from fiber.linalg.banded import PAPER_BANDWIDTH, add_spring, cholesky, solve
 from fiber.mesh import build
 
 # --- banded Cholesky (storage ab[i, d] = M[i + d, i], the transpose of LAPACK's lower form) ---
@@ -61,12 +61,25 @@ def test_banded_cholesky_and_solve_match_lapack(n, bw):
         np.testing.assert_allclose(m @ got, b, rtol=1e-9, atol=1e-9 * np.abs(b).max())
 
 
+@pytest.mark.parametrize("n", [30, 200])
+def test_the_paper_bandwidth_factor_is_the_general_loop_bit_for_bit(n):
+    """Bandwidth 12 (the paper's sheet) runs a copy compiled with the width as a constant; the
+    same matrix stored with one more (empty) diagonal takes the general loop."""
+    rng = np.random.default_rng(n)
+    m = _random_banded_spd(n, PAPER_BANDWIDTH, rng)
+    fixed, general = _to_ours(m, PAPER_BANDWIDTH), _to_ours(m, PAPER_BANDWIDTH + 1)
+    assert cholesky(fixed) == cholesky(general) == -1
+    np.testing.assert_array_equal(fixed, general[:, :-1])
+    np.testing.assert_array_equal(general[:, -1], 0.0)
+
+
+@pytest.mark.parametrize("bw", [3, PAPER_BANDWIDTH])
 @pytest.mark.parametrize("bad", [0, 3, 17])
-def test_banded_cholesky_reports_the_first_failing_column(bad):
+def test_banded_cholesky_reports_the_first_failing_column(bad, bw):
     """Indefinite matrices with a positive diagonal: the returned column is the first leading
     minor that is not positive definite."""
     rng = np.random.default_rng(bad)
-    m = _random_banded_spd(20, 3, rng)
+    m = _random_banded_spd(20, bw, rng)
     if bad == 0:
         m[0, 0] = -1.0
     else:  # half the Schur complement: positive, but the leading minor is indefinite
@@ -74,7 +87,7 @@ def test_banded_cholesky_reports_the_first_failing_column(bad):
         m[bad, bad] = 0.5 * m[bad, :bad] @ np.linalg.solve(top, m[:bad, bad])
         assert m[bad, bad] > 0
     minors = [np.linalg.eigvalsh(m[: k + 1, : k + 1]).min() > 0 for k in range(20)]
-    assert cholesky(_to_ours(m, 3)) == minors.index(False) == bad
+    assert cholesky(_to_ours(m, bw)) == minors.index(False) == bad
 
 
 def test_add_spring_is_the_dense_stencil():

@@ -1,0 +1,102 @@
+"""The banded Cholesky factor of one Newton matrix: the paper sheet's fixed-bandwidth loop
+against the general one, on the same matrix.
+
+    python benchmarks/banded.py [--mesh 10x200] [--repeats 2000]
+
+Builds the wild-type fiber (seed 1) in equilibrium at 3.4 um, assembles the default
+integrator's Newton matrix ``A/h + K`` with the CEs fully active (h = 70 us, a step inside a
+pop), and times :func:`fiber.linalg.banded.cholesky` (which takes the fixed-bandwidth copy for
+the paper's 12-row sheet) against the general column loop (``_full_columns`` with the
+bandwidth as a run-time value) and LAPACK's ``dpbtrf`` through scipy, each on a fresh copy of
+the matrix, median of ``--repeats`` calls on one core. Prints one JSON line per method with
+microseconds per factor and the largest difference from the general loop's factor.
+
+Measured here (10 x 200, bandwidth 12, 2,412 unknowns): general 205 us, fixed 124-130 us,
+dpbtrf 240 us (with its copy), factors bit-identical.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import time
+
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+from numba import njit  # noqa: E402
+from scipy.linalg import lapack  # noqa: E402
+
+import fiber  # noqa: E402
+from fiber.kernels import assemble_implicit  # noqa: E402
+from fiber.linalg.banded import _full_columns, _last_columns, cholesky  # noqa: E402
+from fiber.mesh import build, lattice_of  # noqa: E402
+
+
+def newton_matrix(rows: int, sarcomeres: int) -> np.ndarray:
+    params = fiber.Params(n_myofibrils=rows, n_sarcomeres=sarcomeres)
+    lattice = lattice_of(params)
+    fiber_rng, desmin_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(1).spawn(2))
+    mask = fiber.Desmin().mask_for(lattice.pair_distance, sarcomeres, params.placement_sd_links,
+                                   desmin_rng, params.placement_columns)
+    mesh, init = build(params, mask, 3.4, fiber_rng, lattice)
+    x = init.x.T.ravel().copy()
+    n_ce = int((mesh.ce_row >= 0).sum()) * mesh.n_elem
+    lce = np.tile(init.sl, rows)[:n_ce].copy()
+    ab = np.zeros((x.size, mesh.nrow + 1))
+    res, dlce = np.zeros(x.size), np.zeros(n_ce)
+    assemble_implicit(x, x, init.grips, init.grips, lce.copy(), lce, 7e-5, mesh.p0, mesh, res, ab,
+                      np.zeros(0), False, dlce)
+    return ab
+
+
+@njit
+def _general(ab):
+    """cholesky() with the bandwidth a run-time value throughout: the general loop."""
+    n, bw = ab.shape[0], ab.shape[1] - 1
+    full = max(0, n - bw)
+    if _full_columns(ab, full, bw) < 0:
+        _last_columns(ab, full)
+
+
+def _dpbtrf(ab):
+    lapack.dpbtrf(ab.T, lower=1)  # ab.T in Fortran order is LAPACK's lower band storage
+
+
+def _time(fn, ab0, repeats: int) -> float:
+    work = ab0.copy()
+    fn(work)
+    times = []
+    for _ in range(repeats):
+        work[:] = ab0
+        t0 = time.perf_counter()
+        fn(work)
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times) * 1e6
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--mesh", default="10x200", help="myofibrils x sarcomeres")
+    ap.add_argument("--repeats", type=int, default=2000)
+    args = ap.parse_args()
+    rows, sarcomeres = (int(v) for v in args.mesh.split("x"))
+    ab0 = newton_matrix(rows, sarcomeres)
+    reference = ab0.copy()
+    _general(reference)
+    for name, fn in (("general", _general), ("cholesky", cholesky), ("dpbtrf", _dpbtrf)):
+        out = ab0.copy()
+        if name == "dpbtrf":
+            factor, info = lapack.dpbtrf(ab0.T, lower=1)
+            out = factor.T
+        else:
+            fn(out)
+        print(json.dumps(dict(method=name, mesh=args.mesh, unknowns=ab0.shape[0],
+                              bandwidth=ab0.shape[1] - 1, us=round(_time(fn, ab0, args.repeats), 1),
+                              max_diff=float(np.abs(out - reference).max()))))
+
+
+if __name__ == "__main__":
+    main()
