@@ -16,7 +16,7 @@ from .errors import ParameterError, SimulationError  # noqa: E402
 from .params import Params  # noqa: E402
 from .protocols import Eccentric, FixedEnd, PassiveStretch  # noqa: E402
 from .result import Result, read_metadata, read_result  # noqa: E402
-from .simulate import __version__, simulate  # noqa: E402
+from .simulation import __version__, simulate  # noqa: E402
 
 __all__ = [
     "Desmin", "Eccentric", "FixedEnd", "ParameterError", "Params", "PassiveStretch", "Result",

@@ -14,7 +14,7 @@ from .params import Params, units
 from .plausibility import PlausibilityWarning, parameter_warnings, plausible_range
 from .protocols import Eccentric, FixedEnd, PassiveStretch
 from .result import read_metadata
-from .simulate import __version__, simulate
+from .simulation import __version__, simulate
 
 PROTOCOLS = {"passive": PassiveStretch, "fixed-end": FixedEnd, "eccentric": Eccentric}
 

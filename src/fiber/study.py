@@ -25,7 +25,7 @@ from .errors import ParameterError
 from .params import Params, relevant_fields
 from .protocols import PROTOCOL_CLASSES, Eccentric, FixedEnd, PassiveStretch, protocol_from_dict
 from .result import Result
-from .simulate import simulate
+from .simulation import simulate
 
 LabelValue = str | int | float | bool | None
 

@@ -20,6 +20,7 @@ from .protocols import PROTOCOL_CLASSES, Eccentric, FixedEnd, PassiveStretch, ph
 from .provenance import source_fingerprint
 from .result import Result
 from .solvers import make_integrator
+from .stepping import step_phases
 
 try:
     __version__ = version("fiber")
@@ -75,41 +76,27 @@ def simulate(protocol: PassiveStretch | FixedEnd | Eccentric, params: Params | N
     wall0 = time.perf_counter()
     x = init.x.T.ravel().copy()  # flat node index j * nrow + r
     lce = np.tile(init.sl, R)
-    grips, t = init.grips.copy(), 0.0
-    recorder.record(t, "initial", 0.0, x, np.zeros_like(x), lce, grips, np.zeros(2), True, False)
+    grips = init.grips.copy()
+    recorder.record(0.0, "initial", 0.0, x, np.zeros_like(x), lce, grips, np.zeros(2), True, False)
     recorder.snapshot("sl_initial_um", x)
-    t_on = t_off = None  # stimulation onset and end of the current contraction
-    for phase in plan:
-        t_phase = t
-        if phase.stimulation == "start":
-            t_on, t_off = t, None
-        elif phase.stimulation == "end":
-            t_off = t
-        elif phase.stimulation == "off":
-            t_on = t_off = None
-        if contractions is not None:
-            contractions.begin_phase(phase, solver)
-        solver.start_phase(t, x, lce, grips, phase.grip_velocity_um_per_s, t_on, t_off)
+
+    def at_phase_start(phase, t, x):
         if phase.stimulation == "start":
             recorder.activation_start = t
             if "sl_activation_um" not in recorder.snapshots:
                 recorder.snapshot("sl_activation_um", x)
             recorder.trace(t, x)
-        for k, ts in enumerate(phase.sample_times_s):
-            t_sample = t_phase + ts
-            if k == len(phase.sample_times_s) - 1:
-                solver.advance_to(t_sample)  # phase ends exactly
-            else:
-                solver.advance_past(t_sample)
-            xs, lces, vs = solver.sample(t_sample)
-            row = recorder.record(t_sample, phase.name, ts, xs, vs, lces, solver.grips_at(t_sample),
-                                  solver.grip_velocity, bool(phase.stagger_at[k]),
-                                  bool(phase.trace_at[k]))
-            if contractions is not None:
-                contractions.sample(phase, row)
-            if bar:
-                bar(t_sample)
-        t, x, lce, grips = solver.t, solver.x, solver.lce, solver.grips_at(solver.t)
+
+    before_phase = None if contractions is None else (lambda phase: contractions.begin_phase(phase, solver))
+    for phase, k, t_sample, ts, xs, lces, vs in step_phases(plan, solver, x, lce, grips, before_phase,
+                                                            at_phase_start):
+        row = recorder.record(t_sample, phase.name, ts, xs, vs, lces, solver.grips_at(t_sample),
+                              solver.grip_velocity, bool(phase.stagger_at[k]), bool(phase.trace_at[k]))
+        if contractions is not None:
+            contractions.sample(phase, row)
+        if bar:
+            bar(t_sample)
+    x = solver.x
     recorder.snapshot("sl_final_um", x)
     if contractions is not None:
         contractions.finish(solver)
