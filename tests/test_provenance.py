@@ -193,4 +193,5 @@ def test_code_edits_rerun_only_the_rules_they_affect(workflow_copy):
     _edit(repo / "src" / "fiber" / "figures.py", "\n# an edited figure function\n")
     assert _dry_rules(repo) == ["fig2"]  # and no simulation
     _edit(repo / "src" / "fiber" / "constitutive.py", "\n# an edited law\n")
-    assert sorted(_dry_rules(repo)) == ["fig2", "simulate_fixed_end"]
+    # new simulation code: its kernels are compiled once before the runs (rule compile_kernels)
+    assert sorted(_dry_rules(repo)) == ["compile_kernels", "fig2", "simulate_fixed_end"]

@@ -14,9 +14,10 @@ and that the run and table Parquet files equal the local run's bit for bit.
 
 Only part of the smoke DAG runs, to keep the test near two minutes on a 2-core machine: the
 passive and fixed-end run files plus one aggregate (passive_stagger_stats), i.e. 8
-simulations in 4 batch jobs (all seeds of one condition each) and 1 aggregate. Through SLURM every job pays for a SLURM step and a snakemake
+simulations in 4 batch jobs (all seeds of one condition each), the compile job they wait for
+(fiber.warmup) and 1 aggregate. Through SLURM every job pays for a SLURM step and a snakemake
 start-up (~5-8 s on that machine); the whole 50-job smoke DAG takes about 5 minutes there
-(4 + 1 SLURM jobs with the profile as is) and gives the same tables as a local run.
+(1 + 4 + 1 SLURM jobs with the profile as is) and gives the same tables as a local run.
 The profile's grouping bundles 3 batch jobs per SLURM job; here --group-components sim=2
 splits the 4 batches into two single-CPU SLURM jobs that run side by side on the 2-CPU node.
 
@@ -213,14 +214,17 @@ def _jobcomp(state: Path) -> dict[int, dict[str, str]]:
 def test_every_job_ran_inside_a_slurm_job(slurm_run, dag_jobs):
     repo, log, state, _ = slurm_run
     n_sim = sum(1 for rule, _ in dag_jobs if rule.startswith("simulate_"))
-    assert n_sim == 4 and len(dag_jobs) == n_sim + 1, dag_jobs
+    # the batches, the kernels' compile job they wait for and the aggregate
+    assert n_sim == 4 and len(dag_jobs) == n_sim + 2, dag_jobs
+    assert sum(1 for rule, _ in dag_jobs if rule == "compile_kernels") == 1
 
     # The submit host executed nothing itself ...
     assert _executed_jobs(log, "localrule") == []
-    # ... it submitted SLURM jobs: the simulations in groups of SIM_PER_GROUP, the aggregate.
+    # ... it submitted SLURM jobs: the compile job, the simulations in groups of
+    # SIM_PER_GROUP, the aggregate.
     submitted = {int(j): Path(p) for j, p in re.findall(
         r"has been submitted with SLURM jobid (\d+) \(log: (\S+?)\)", log)}
-    assert len(submitted) == -(-n_sim // SIM_PER_GROUP) + 1, log[-3000:]
+    assert len(submitted) == 1 + -(-n_sim // SIM_PER_GROUP) + 1, log[-3000:]
 
     # SLURM itself recorded each of them as completed, in this working directory.
     records = _jobcomp(state)

@@ -11,14 +11,32 @@ from . import jit_cache
 
 jit_cache.register()
 
-from .desmin import Desmin  # noqa: E402
-from .errors import ParameterError, SimulationError  # noqa: E402
-from .params import Params  # noqa: E402
-from .protocols import Eccentric, FixedEnd, PassiveStretch  # noqa: E402
-from .result import Result, read_metadata, read_result  # noqa: E402
-from .simulation import __version__, simulate  # noqa: E402
+import importlib  # noqa: E402
 
-__all__ = [
-    "Desmin", "Eccentric", "FixedEnd", "ParameterError", "Params", "PassiveStretch", "Result",
-    "SimulationError", "__version__", "read_metadata", "read_result", "simulate",
-]
+# The public names, imported on first use: a process that only compiles or runs the kernels
+# (fiber.warmup) then never loads pandas and pyarrow (~80 MB, ~0.3 s).
+_EXPORTS = {
+    "Desmin": "desmin", "ParameterError": "errors", "SimulationError": "errors",
+    "Params": "params", "Eccentric": "protocols", "FixedEnd": "protocols",
+    "PassiveStretch": "protocols", "Result": "result", "read_metadata": "result",
+    "read_result": "result", "__version__": "simulation", "simulate": "simulation",
+}
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    module = _EXPORTS.get(name)
+    if module is None:  # a submodule, e.g. fiber.study after a bare `import fiber`
+        try:
+            return importlib.import_module(f".{name}", __name__)
+        except ModuleNotFoundError as exc:
+            if exc.name != f"{__name__}.{name}":
+                raise
+            raise AttributeError(f"module 'fiber' has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_EXPORTS))

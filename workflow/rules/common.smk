@@ -7,6 +7,8 @@
 # batches that use it.
 
 import re
+import shlex
+import sys
 from pathlib import Path
 
 from matplotlib.colors import is_color_like
@@ -25,6 +27,11 @@ TABLES_DIR = "results/tables"
 FIGURES_DIR = "results/figures"
 LOGS_DIR = "results/logs"
 BENCH_DIR = "results/benchmarks"
+# Written by rule compile_kernels once the kernels of this simulation code are compiled; every
+# simulation job waits for it (ancient: only the order matters, the code is in their params).
+KERNELS_READY = (
+    f"results/kernels/{fiber.provenance.source_fingerprint('simulation')}.ready"
+)
 
 
 def config_error(key, message):

@@ -6,6 +6,8 @@
 
 
 rule eccentric_simulate:
+    input:
+        kernels=ancient(KERNELS_READY),
     output:
         eccentric_outputs(),
     log:

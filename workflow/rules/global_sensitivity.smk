@@ -39,6 +39,8 @@ def global_points(stage):
 
 # Morris points and the default parameter set's point.
 rule global_point:
+    input:
+        kernels=ancient(KERNELS_READY),
     output:
         f"{GLOBAL_DIR}/{{stage}}/points/{{point}}.parquet",
     log:
@@ -62,6 +64,7 @@ rule global_point:
 rule global_point_sobol:
     input:
         **sobol_selection_input(),
+        kernels=ancient(KERNELS_READY),
     output:
         f"{GLOBAL_DIR}/sobol/points/{{point}}.parquet",
     log:

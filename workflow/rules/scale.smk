@@ -6,6 +6,8 @@
 
 
 rule scale_simulate:
+    input:
+        kernels=ancient(KERNELS_READY),
     output:
         scale_outputs(False),
     log:
@@ -26,6 +28,8 @@ rule scale_simulate:
 
 
 rule scale_simulate_large:
+    input:
+        kernels=ancient(KERNELS_READY),
     output:
         scale_outputs(True),
     log:

@@ -2,6 +2,8 @@
 
 
 rule simulate_sensitivity:
+    input:
+        kernels=ancient(KERNELS_READY),
     output:
         batch_outputs("sensitivity", "{parameter}", "{direction}"),
     log:

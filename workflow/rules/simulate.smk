@@ -10,7 +10,25 @@ wildcard_constraints:
     scale=r"\d+(\.\d+)?",
 
 
+# The kernels are compiled once, by fiber.warmup in a process without pandas and pyarrow,
+# before any simulation: concurrent first jobs would each compile them, at ~450 MB each.
+rule compile_kernels:
+    output:
+        touch(KERNELS_READY),
+    log:
+        f"{LOGS_DIR}/compile_kernels.log",
+    benchmark:
+        f"{BENCH_DIR}/compile_kernels.tsv"
+    priority: 100
+    conda:
+        "../envs/fiber.yaml"
+    shell:
+        f"{shlex.quote(sys.executable)} -m fiber.warmup > {{log}} 2>&1"
+
+
 rule simulate_passive:
+    input:
+        kernels=ancient(KERNELS_READY),
     output:
         batch_outputs("passive", "{condition}"),
     log:
@@ -27,6 +45,8 @@ rule simulate_passive:
 
 
 rule simulate_fixed_end:
+    input:
+        kernels=ancient(KERNELS_READY),
     output:
         batch_outputs("fixed-end", "{condition}"),
     log:
@@ -43,6 +63,8 @@ rule simulate_fixed_end:
 
 
 rule simulate_desmin:
+    input:
+        kernels=ancient(KERNELS_READY),
     output:
         batch_outputs("desmin", "{fraction}", "{placement}"),
     log:
@@ -60,6 +82,8 @@ rule simulate_desmin:
 
 # The descending-limb points are the longest jobs of the design: start them first.
 rule simulate_length_tension:
+    input:
+        kernels=ancient(KERNELS_READY),
     output:
         batch_outputs("lt", "{sl}", "{condition}"),
     log:
@@ -77,6 +101,8 @@ rule simulate_length_tension:
 
 
 rule simulate_mesh:
+    input:
+        kernels=ancient(KERNELS_READY),
     output:
         batch_outputs("mesh", "{scale}", "{condition}"),
     log:

@@ -152,6 +152,9 @@ set-resources:
 # The global study (config/global.yaml) adds its Morris points to "sim", its Sobol points to
 # "sobol" (they wait for the screening, which is a SLURM job of its own) and its analyses and
 # page to "post".
+# compile_kernels is in no group: it runs once, first, as a SLURM job of its own (default
+# resources; ~30 s and ~390 MB), and every simulation waits for it. In a group it would join
+# all simulations into one connected component, hence one SLURM job.
 # cores: 1 makes each group job a single-CPU job that runs its members one after
 # the other (snakemake stacks group members in series up to --cores, and sums
 # their runtime): small jobs like that fit into any gap of a busy cluster, and

@@ -1,0 +1,60 @@
+"""fiber.warmup compiles every kernel a simulation runs, in a process without pandas."""
+
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+CHECK = textwrap.dedent("""
+    import json, sys
+    import fiber
+    from numba.core.registry import CPUDispatcher
+    small = fiber.Params(n_myofibrils=3, n_sarcomeres=10)
+    for integrator in ("default", "paper"):
+        for fraction in (1.0, 0.0):
+            desmin = fiber.Desmin(fraction=fraction)
+            fiber.simulate(fiber.FixedEnd(activation_duration_s=0.02), small, desmin, seed=1,
+                           integrator=integrator)
+            fiber.simulate(fiber.PassiveStretch(sl_end_um=2.4), small, desmin, seed=1,
+                           integrator=integrator)
+    fiber.simulate(fiber.Eccentric(n_contractions=1, rest_s=0.1), small, fiber.Desmin(), seed=1)
+    fiber.simulate(fiber.FixedEnd(activation_duration_s=0.02), small, fiber.Desmin(), seed=1,
+                   linear_solver="pcg")
+    hexagonal = fiber.Params(geometry="hexagonal", n_myofibrils=7, n_sarcomeres=10)
+    fiber.simulate(fiber.FixedEnd(activation_duration_s=0.02), hexagonal, fiber.Desmin(), seed=1,
+                   linear_solver="mg")
+    hits, misses = 0, {}
+    for name, module in list(sys.modules.items()):
+        if name.startswith("fiber"):
+            for attr, obj in vars(module).items():
+                if isinstance(obj, CPUDispatcher) and obj.__module__ == name:
+                    hits += sum(obj.stats.cache_hits.values())
+                    if sum(obj.stats.cache_misses.values()):
+                        misses[name + "." + attr] = sum(obj.stats.cache_misses.values())
+    print(json.dumps({"hits": hits, "misses": misses}))
+""")
+
+
+def _python(code, cache_dir):
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache_dir)}
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                          timeout=600)
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+@pytest.mark.slow
+def test_after_the_warmup_no_simulation_compiles(tmp_path):
+    """In a fresh numba cache: the warm-up imports neither pandas nor pyarrow, and afterwards
+    simulations of every protocol, integrator, linear solver and geometry only load cached
+    kernels. Without the warm-up the same simulations compile (the check can fail)."""
+    warm = _python("import sys, fiber.warmup as w; w.compile_kernels(); "
+                   "print(sorted({'pandas', 'pyarrow'} & set(sys.modules)))", tmp_path / "warm")
+    assert warm.strip() == "[]"
+    after = json.loads(_python(CHECK, tmp_path / "warm"))
+    assert after["misses"] == {} and after["hits"] > 0
+    cold = json.loads(_python(CHECK, tmp_path / "cold"))
+    assert cold["misses"] and cold["hits"] == 0
