@@ -30,12 +30,20 @@ def test_every_run_of_the_smoke_design_once(design):
     assert "results/runs/length-tension/3/null/seed2.parquet" not in design.runs
 
 
-def test_batches_are_the_seeds_of_one_condition(design):
+def test_batches_are_the_seeds_of_one_condition_fraction_or_parameter(design):
     batches = design.batches()
-    assert len(batches) == 19
+    # passive 2, fixed-end 2, desmin 2 fractions + the interface links, Table 1 2 parameters,
+    # length-tension 1 new SL x 2, mesh 1 new scale x 2
+    assert len(batches) == 2 + 2 + 3 + 2 + 2 + 2
     # 2 of the 5 interfaces of 4 myofibrils are at the ECM
     assert [r.spec.placement for r in batches["desmin/0.4/nearest_ecm"]] == ["nearest_ecm"] * 2
-    assert [r.spec.seed for r in batches["desmin/0.5/ecm"]] == [1, 2]
+    # a fraction's job: every drawn placement, all seeds
+    assert [(r.spec.placement, r.spec.seed) for r in batches["desmin/0.5"]] == [
+        (p, s) for p in SMOKE["desmin_study"]["placements"] for s in (1, 2)]
+    # a Table 1 parameter's job: both directions, all seeds
+    assert [r.path.split("/")[-2:] for r in batches["sensitivity/n_myofibrils"]] == [
+        [d, f"seed{s}.parquet"] for d in ("plus", "minus") for s in (1, 2)]
+    assert [r.spec.seed for r in batches["length-tension/2.4/wt"]] == [1, 2]
     assert all(r.path.startswith(f"results/runs/{b}/") for b, runs in batches.items() for r in runs)
 
 
@@ -90,7 +98,8 @@ def test_the_paper_design_from_its_file():
     # Table 1 17 x 2 x 10, length-tension 7 new SLs x 2 x 10 (3.0 um is the fixed-end runs),
     # mesh 2 x 2 x 3
     assert len(design.runs) == 20 + 20 + 190 + 340 + 140 + 12
-    assert len(design.batches()) == 2 + 2 + 19 + 34 + 14 + 4
+    # jobs: desmin one per fraction + the interface links, Table 1 one per parameter
+    assert len(design.batches()) == 2 + 2 + (6 + 1) + 17 + 14 + 4
 
 
 def test_the_calibration_sweeps_around_a_design(design):

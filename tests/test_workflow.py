@@ -133,10 +133,15 @@ def test_every_expected_output_exists_and_is_sane(smoke):
         rule = {"passive": "simulate_passive", "fixed-end": "simulate_fixed_end",
                 "desmin": "simulate_desmin", "sensitivity": "simulate_sensitivity",
                 "length-tension": "simulate_length_tension", "mesh": "simulate_mesh"}[rel.parts[0]]
-        batch = Path(*rel.parts[1:-1])  # all seeds of one condition are one job
-        log = (res / "logs" / rule / batch).with_suffix(".log").read_text()
+        batch = Path(*rel.parts[1:-1])  # all seeds of one condition are one job ...
+        if rel.parts[0] == "desmin" and rel.parts[2] == "nearest_ecm":
+            rule = "simulate_desmin_interface"
+            batch = Path(rel.parts[1])
+        elif rel.parts[0] in ("desmin", "sensitivity"):  # ... or of a fraction or parameter
+            batch = Path(rel.parts[1])
+        log = (res / "logs" / rule / f"{batch}.log").read_text()  # not with_suffix: 0.5 -> 0.log
         assert f"{p.relative_to(repo)} spec" in log and "batch of" in log
-        assert (res / "benchmarks" / rule / batch).with_suffix(".tsv").exists()
+        assert (res / "benchmarks" / rule / f"{batch}.tsv").exists()
 
     stress = pd.read_parquet(res / "tables" / "fixed_end_stress.parquet")
     assert len(stress) == 2 * n_fe + n_cond * n_de
@@ -267,9 +272,11 @@ def test_adding_a_fraction_adds_its_jobs_and_the_aggregates(smoke):
                         lambda c: c["desmin_study"]["fractions"].append(0.25))
     jobs = _dry_jobs(repo, cfg)
     counts = pd.Series([r for r, _ in jobs]).value_counts().to_dict()
-    n = len(SMOKE["desmin_study"]["placements"])  # one batch job per placement, all seeds
-    assert counts == {"simulate_desmin": n, "aggregate_stress": 1, "fig7": 1, "validation": 1, "all": 1}
-    assert all("/0.25/" in o for r, outs in jobs if r == "simulate_desmin" for o in outs)
+    # one batch job: every placement, all seeds
+    assert counts == {"simulate_desmin": 1, "aggregate_stress": 1, "fig7": 1, "validation": 1, "all": 1}
+    outs = [o for r, outs in jobs if r == "simulate_desmin" for o in outs]
+    assert all("/0.25/" in o for o in outs)
+    assert len(outs) == len(SMOKE["desmin_study"]["placements"]) * _seeds("desmin_study")
 
 
 def test_changing_a_figure_style_reruns_only_that_figure(smoke):

@@ -4,8 +4,8 @@ One object answers, for the workflow and for a notebook alike, what runs exist. 
 from the same dictionary as ``config/config.yaml`` (validated here, each error naming its
 config key) and holds every run as a :class:`Run`: the result file's path, its
 :class:`~fiber.study.RunSpec` (labels included), its study and its batch, the group of runs one
-workflow job simulates in one process (all seeds of one condition, so a job pays Python's
-start-up once for many runs).
+workflow job simulates in one process (all seeds of one condition, or of one desmin fraction or
+Table 1 parameter, so a job pays Python's start-up once for many runs).
 
 >>> from fiber.design import Design
 >>> design = Design.from_yaml("config/config.yaml")          # doctest: +SKIP
@@ -94,7 +94,9 @@ class Run:
     """One result file the design writes, and what makes it."""
 
     path: str       # e.g. results/runs/desmin/0.5/ecm/seed3.parquet
-    batch: str      # its folder under runs_dir, e.g. desmin/0.5/ecm: one workflow job per batch
+    batch: str      # one workflow job per batch: all seeds of one condition (e.g. lt/3.4/wt),
+    # of every drawn placement of one desmin fraction (desmin/0.5) or of both directions of one
+    # Table 1 parameter (sensitivity/vmax_um_per_s)
     spec: RunSpec   # without labels: exactly what the simulation depends on
 
 
@@ -202,7 +204,9 @@ class Design:
 
     # ------------------------------------------------------------ the registry
     def _add(self, study: str, keys: tuple, seed: int, protocol, fraction: float, placement: str,
-             params: Params, labels: dict) -> None:
+             params: Params, labels: dict, batch_keys: int | None = None) -> None:
+        """Register one run; its batch is the folder of its first ``batch_keys`` keys (all of
+        them by default: the seeds of one condition)."""
         path = self.path(study, *keys, seed=seed)
         spec = RunSpec.create(protocol=protocol, desmin=Desmin.create(fraction=fraction, placement=placement),
                               seed=seed, params=params, integrator=self.integrator)
@@ -211,7 +215,8 @@ class Design:
             if self.runs[path].spec != spec:
                 raise AssertionError(f"{path}: two different simulations share one file")
             return
-        batch = path[len(self.runs_dir) + 1:].rsplit("/", 1)[0]
+        folders = path[len(self.runs_dir) + 1:].split("/")[:-1]  # study folder, then the keys
+        batch = "/".join(folders[:1 + (len(keys) if batch_keys is None else batch_keys)])
         self.runs[path] = Run(path=path, batch=batch, spec=spec)
 
     def _register(self) -> None:
@@ -224,7 +229,8 @@ class Design:
         for f in self.fractions:
             for p in self.placements:
                 for s in self.seeds["desmin"]:
-                    self._add("desmin", (f, p), s, fe, float(f), p, base, {"study": "desmin"})
+                    self._add("desmin", (f, p), s, fe, float(f), p, base, {"study": "desmin"},
+                              batch_keys=1)  # one job per fraction, every drawn placement
         if self.interface_fraction is not None:
             f = self.interface_fraction
             for s in self.seeds["desmin"]:
@@ -234,7 +240,8 @@ class Design:
                 params = fsens.perturb(base, name, d, self.sensitivity_change)
                 for s in self.seeds["sensitivity"]:
                     self._add("sensitivity", (name, d), s, fe, 1.0, "random", params,
-                              {"study": "sensitivity", "parameter": name, "direction": d})
+                              {"study": "sensitivity", "parameter": name, "direction": d},
+                              batch_keys=1)  # one job per parameter, both directions
         for sl in self.lt_points:
             for c in CONDITIONS:
                 for s in self.seeds["lt"]:

@@ -117,9 +117,25 @@ def sensitivity_baseline():
     return DESIGN.sensitivity_baseline()
 
 
+def _batch_paths(study, keys, **wildcards):
+    """The run files of one batch job: every seed, and every value of a key given as a list
+    (e.g. both Table 1 directions); string keys may be wildcard patterns."""
+    paths = [[]]
+    for key in keys:
+        values = key if isinstance(key, (list, tuple)) else [key]
+        values = [str(v).format(**wildcards) if wildcards else str(v) for v in values]
+        paths = [p + [v] for p in paths for v in values]
+    return [
+        DESIGN.path(study, *p, seed=s, reuse=False)
+        for p in paths
+        for s in DESIGN.seeds[study]
+    ]
+
+
 def batch_outputs(study, *keys):
-    """Output patterns of one batch job: the study's seeds, other keys left as wildcards."""
-    return [DESIGN.path(study, *keys, seed=s, reuse=False) for s in DESIGN.seeds[study]]
+    """Output patterns of one batch job, other keys left as wildcards (fiber.design: a batch is
+    all seeds of one condition, of one desmin fraction or of one Table 1 parameter)."""
+    return _batch_paths(study, keys)
 
 
 def batch_specs(study, *keys):
@@ -129,11 +145,9 @@ def batch_specs(study, *keys):
     its rerun trigger), so it rebuilds the output paths from the same patterns."""
 
     def specs(wildcards):
-        ks = [k.format(**wildcards) for k in keys]
-        paths = [
-            DESIGN.path(study, *ks, seed=s, reuse=False) for s in DESIGN.seeds[study]
+        return [
+            DESIGN.spec(p).to_dict() for p in _batch_paths(study, keys, **wildcards)
         ]
-        return [DESIGN.spec(p).to_dict() for p in paths]
 
     return specs
 

@@ -1,23 +1,23 @@
-# Table 1: each parameter +/- change on wild-type fixed-end fibers of the baseline seeds.
+# Table 1: each parameter +/- change on wild-type fixed-end fibers of the baseline seeds; one
+# job per parameter (both directions, all seeds).
 
 
 rule simulate_sensitivity:
     input:
         kernels=ancient(KERNELS_READY),
     output:
-        batch_outputs("sensitivity", "{parameter}", "{direction}"),
+        batch_outputs("sensitivity", "{parameter}", fiber.sensitivity.DIRECTIONS),
     log:
-        f"{LOGS_DIR}/simulate_sensitivity/{{parameter}}/{{direction}}.log",
+        f"{LOGS_DIR}/simulate_sensitivity/{{parameter}}.log",
     benchmark:
-        f"{BENCH_DIR}/simulate_sensitivity/{{parameter}}/{{direction}}.tsv"
+        f"{BENCH_DIR}/simulate_sensitivity/{{parameter}}.tsv"
     wildcard_constraints:
         parameter="|".join(fiber.sensitivity.NAMES),
-        direction="plus|minus",
     conda:
         "../envs/fiber.yaml"
     params:
         code=fiber.provenance.source_fingerprint("simulation"),
-        specs=batch_specs("sensitivity", "{parameter}", "{direction}"),
+        specs=batch_specs("sensitivity", "{parameter}", fiber.sensitivity.DIRECTIONS),
     script:
         "../scripts/simulate.py"
 

@@ -5,7 +5,6 @@
 wildcard_constraints:
     condition="wt|null",
     fraction=r"0\.\d+",
-    placement="random|ecm|central|nearest_ecm",
     sl=r"\d+(\.\d+)?",
     scale=r"\d+(\.\d+)?",
 
@@ -62,20 +61,40 @@ rule simulate_fixed_end:
         "../scripts/simulate.py"
 
 
+# One job per fraction: every drawn placement, all seeds.
 rule simulate_desmin:
     input:
         kernels=ancient(KERNELS_READY),
     output:
-        batch_outputs("desmin", "{fraction}", "{placement}"),
+        batch_outputs("desmin", "{fraction}", DESMIN_PLACEMENTS),
     log:
-        f"{LOGS_DIR}/simulate_desmin/{{fraction}}/{{placement}}.log",
+        f"{LOGS_DIR}/simulate_desmin/{{fraction}}.log",
     benchmark:
-        f"{BENCH_DIR}/simulate_desmin/{{fraction}}/{{placement}}.tsv"
+        f"{BENCH_DIR}/simulate_desmin/{{fraction}}.tsv"
     conda:
         "../envs/fiber.yaml"
     params:
         code=fiber.provenance.source_fingerprint("simulation"),
-        specs=batch_specs("desmin", "{fraction}", "{placement}"),
+        specs=batch_specs("desmin", "{fraction}", DESMIN_PLACEMENTS),
+    script:
+        "../scripts/simulate.py"
+
+
+# Exactly the links of the two ECM interfaces (finding 12), all seeds.
+rule simulate_desmin_interface:
+    input:
+        kernels=ancient(KERNELS_READY),
+    output:
+        batch_outputs("desmin", "{fraction}", "nearest_ecm"),
+    log:
+        f"{LOGS_DIR}/simulate_desmin_interface/{{fraction}}.log",
+    benchmark:
+        f"{BENCH_DIR}/simulate_desmin_interface/{{fraction}}.tsv"
+    conda:
+        "../envs/fiber.yaml"
+    params:
+        code=fiber.provenance.source_fingerprint("simulation"),
+        specs=batch_specs("desmin", "{fraction}", "nearest_ecm"),
     script:
         "../scripts/simulate.py"
 

@@ -49,7 +49,8 @@ default-resources:
 # Sized from the benchmark: files of a full run (config/config.yaml, 10 x 200
 # mesh, results/benchmarks/<rule>/...tsv) on a 2-core machine running two jobs
 # at once. A simulation job is a batch: all seeds of one condition (10 runs in
-# the full design) in one process; one 10 x 200 run peaks at max_rss 240-300 MB
+# the full design; 30 for a desmin fraction, 20 for a Table 1 parameter) in one
+# process; one 10 x 200 run peaks at max_rss 240-300 MB
 # (numba, numpy, pyarrow dominate; the mesh itself is small, and a batch holds
 # one run at a time) and takes 1-3 s at 3 um, 10-60 s activated beyond 3 um;
 # the aggregates peaked at 250-330 MB and 3-17 s. Memory is about 3x the peak,
@@ -65,6 +66,9 @@ set-resources:
     mem_mb: 1000
     runtime: 10
   simulate_desmin:
+    mem_mb: 1000
+    runtime: 10
+  simulate_desmin_interface:
     mem_mb: 1000
     runtime: 10
   simulate_sensitivity:
@@ -139,13 +143,13 @@ set-resources:
     runtime: 10
 
 # ---- grouping of short jobs -------------------------------------------------
-# Every simulation job is a batch of seconds to a minute (68 batches of 358
-# runs in the full design), and the 13 aggregate and figure jobs are short. One
+# Every simulation job is a batch of seconds to a minute (46 batches of 722
+# runs in the full design), and the 14 aggregate and figure jobs are short. One
 # SLURM job each would still queue many tiny jobs whose start-up (snakemake
 # parses the workflow in every job) costs as much as the work. So:
 #   - "sim": all simulation rules form one group; group-components bundles 3
-#     independent batches into one SLURM job (23 SLURM jobs for the full
-#     design, each a few minutes long; 6 for the 18 batches of
+#     independent batches into one SLURM job (16 SLURM jobs for the full
+#     design, each a few minutes long; 5 for the 13 batches of
 #     config/smoke.yaml);
 #   - "post": all aggregates and figures run together in one SLURM job once the
 #     runs they need exist.
@@ -167,6 +171,7 @@ groups:
   - simulate_passive=sim
   - simulate_fixed_end=sim
   - simulate_desmin=sim
+  - simulate_desmin_interface=sim
   - simulate_sensitivity=sim
   - simulate_length_tension=sim
   - simulate_mesh=sim
