@@ -44,25 +44,29 @@ def test_default_converges_to_the_paper_limit():
     assert errors[0] > errors[1] > errors[2] and errors[-1] < 1e-5, errors
 
 
-def test_tolerances_tighten_only_while_a_sarcomere_pops():
-    """pop_factor applies while an active CE lengthens faster than Vmax (docs/model.md N-3).
-    Activated at 3.4 um the 3 x 10 fiber pops no sarcomere (its passive stretch moves some
+def test_pop_factor_applies_only_while_a_sarcomere_pops():
+    """pop_factor scales the tolerances while an active CE lengthens faster than Vmax (docs/model.md
+    N-3). Activated at 3.4 um the 3 x 10 fiber pops no sarcomere (its passive stretch moves some
     CEs faster than Vmax, but they are inactive): any factor gives the same run, bit for bit.
-    At 3.6 um sarcomeres pop, and the tighter tolerance takes more steps."""
+    At 3.6 um sarcomeres pop: a tighter tolerance takes more steps, the default 16 fewer."""
     def run(sl_um, factor):
         protocol = fiber.FixedEnd(sl_activation_um=sl_um, activation_duration_s=0.5)
         r = fiber.simulate(protocol, TINY, fiber.Desmin(), seed=2, pop_factor=factor)
         return r.summary, r.sarcomeres.sl_final_um.to_numpy()
 
-    (calm, calm_sl), (calm_tight, calm_tight_sl) = run(3.4, 1.0), run(3.4, 0.25)
+    calm, calm_sl = run(3.4, 1.0)
     assert calm_sl.max() < 3.9  # nothing popped
-    assert calm_tight["n_steps"] == calm["n_steps"] and np.array_equal(calm_tight_sl, calm_sl)
-    assert calm_tight["fixed_end_stress_kPa"] == calm["fixed_end_stress_kPa"]
-    (pops, pops_sl), (pops_tight, _) = run(3.6, 1.0), run(3.6, 0.25)
-    assert (pops_sl > 3.9).sum() >= 3
-    assert pops_tight["n_steps"] > 1.2 * pops["n_steps"]
-    with pytest.raises(fiber.ParameterError, match="pop_factor"):
-        run(3.6, 0.0)
+    for factor in (0.25, 16.0):
+        other, other_sl = run(3.4, factor)
+        assert other["n_steps"] == calm["n_steps"] and np.array_equal(other_sl, calm_sl)
+        assert other["fixed_end_stress_kPa"] == calm["fixed_end_stress_kPa"]
+    (pops, pops_sl), (tight, _), (loose, loose_sl) = run(3.6, 1.0), run(3.6, 0.25), run(3.6, 16.0)
+    assert (pops_sl > 3.9).sum() >= 3 and (loose_sl > 3.9).sum() >= 3
+    assert tight["n_steps"] > 1.2 * pops["n_steps"] > 1.2 ** 2 * loose["n_steps"]
+    assert loose["fixed_end_stress_kPa"] == pytest.approx(pops["fixed_end_stress_kPa"], rel=0.02)
+    for bad in (0.0, -1.0, float("inf"), float("nan")):
+        with pytest.raises(fiber.ParameterError, match="pop_factor"):
+            run(3.6, bad)
 
 
 def test_paper_scheme_refuses_unstable_steps():

@@ -14,6 +14,8 @@ estimated from divided differences of the step history (docs/model.md N-3).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -310,9 +312,9 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
             return nh, h, BAD_STATE
         for i in range(n):
             vel[i] = (x[i] - x_hist[i]) / h_eff
-        if tight < 1.0:
+        if tight != 1.0:
             stats[4] += 1
-        if pop_factor < 1.0:  # off by default: the hot loop does not look for pops then
+        if pop_factor != 1.0:  # at 1 the hot loop does not look for pops
             # a pop: an active CE lengthening faster than Vmax over the step (a passive CE
             # follows its sarcomere at whatever speed a stretch imposes)
             fastest = 0.0
@@ -351,11 +353,12 @@ class ImplicitIntegrator(Integrator):
     (CG preconditioned by a multigrid V-cycle across the rows, same tolerance), or ``auto``
     by the number of rows (docs/model.md N-7).
 
-    ``pop_factor`` (default 1: off) multiplies both tolerances while a sarcomere pops (over the
-    last accepted step some active CE lengthened faster than Vmax), for studies of single pops;
-    a wild-type cascade's stress agrees with the paper scheme over 20 seeds at 1 as at 0.25,
-    which takes 1.6x the steps (docs/model.md N-3). ``n_popping_steps`` counts the steps taken
-    at the tighter tolerances.
+    ``pop_factor`` multiplies both tolerances while a sarcomere pops (over the last accepted
+    step some active CE lengthened faster than Vmax). The default 16 resolves each pop with ~40
+    instead of ~100 steps: a wild-type run at 3.4 um takes 2.5x fewer steps and its stress
+    agrees with the paper scheme over 20 seeds as well as at 1 (docs/model.md N-3); runs in
+    which nothing pops are the same bit for bit at any factor. Below 1 it tightens them, for
+    studies of single pops. ``n_popping_steps`` counts the steps taken at the pop tolerances.
     """
 
     name = "default"
@@ -363,12 +366,12 @@ class ImplicitIntegrator(Integrator):
 
     def __init__(self, mesh, atol_um: float = 2e-5, h0_s: float = 2e-5, h_max_s: float = 0.05,
                  newton_tol_um: float = 1e-6, max_newton: int = 12, linear_solver: str = "auto",
-                 pcg_rtol: float = 1e-6, pcg_max_iter: int = 1000, pop_factor: float = 1.0):
+                 pcg_rtol: float = 1e-6, pcg_max_iter: int = 1000, pop_factor: float = 16.0):
         super().__init__(mesh)
-        if not 0.0 < pop_factor <= 1.0:
-            raise ParameterError(f"pop_factor: must be in (0, 1] (got {pop_factor!r})")
+        if not (isinstance(pop_factor, (int, float)) and 0.0 < pop_factor < math.inf):
+            raise ParameterError(f"pop_factor: must be a positive number (got {pop_factor!r})")
         self.pop_factor = float(pop_factor)
-        self.n_popping_steps = 0  # accepted steps taken at the tighter tolerances
+        self.n_popping_steps = 0  # accepted steps taken at the pop tolerances
         self.linear_solver = choose(linear_solver, mesh.nrow)
         self.atol = atol_um
         self.h0 = h0_s
