@@ -11,8 +11,10 @@ bandwidth as a run-time value) and LAPACK's ``dpbtrf`` through scipy, each on a 
 the matrix, median of ``--repeats`` calls on one core. Prints one JSON line per method with
 microseconds per factor and the largest difference from the general loop's factor.
 
-Measured here (10 x 200, bandwidth 12, 2,412 unknowns): general 205 us, fixed 124-130 us,
-dpbtrf 240 us (with its copy), factors bit-identical.
+Measured here (10 x 200, bandwidth 12, 2,412 unknowns, the other core busy): general 188-192
+us, cholesky 109-113 us with a factor bit-identical to the general loop's, dpbtrf 84 us (its
+copy of the matrix included) with a factor that differs by ~2e-13. dpbtrf is not used: it is
+not bit-identical, and a cached numba kernel cannot call it.
 """
 
 from __future__ import annotations
