@@ -13,8 +13,9 @@ microseconds per factor and the largest difference from the general loop's facto
 
 Measured here (10 x 200, bandwidth 12, 2,412 unknowns, the other core busy): general 188-192
 us, cholesky 109-113 us with a factor bit-identical to the general loop's, dpbtrf 84 us (its
-copy of the matrix included) with a factor that differs by ~2e-13. dpbtrf is not used: it is
-not bit-identical, and a cached numba kernel cannot call it.
+copy of the matrix included) with a factor that differs by ~2e-13. dpbtrf is not used: its
+factor is not bit-identical to the loop's, and the compiled Newton loop would need a binding to
+scipy's Cython LAPACK to call it.
 """
 
 from __future__ import annotations
