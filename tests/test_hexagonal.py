@@ -100,17 +100,20 @@ def test_hexagonal_placement_ranks_links_by_distance_from_the_ecm():
 
 # ---------------------------------------------------------------- planar unchanged
 @pytest.mark.parametrize("desmin, placement, stress, stagger", [
-    # values of the planar model since the CE lengths follow Newton's last update linearly
-    # (docs/model.md N-3), which moved them by at most 4e-6 (stress) and 1.3e-5 (stagger)
-    # (the error estimate's divided differences by weights, by 2e-11);
-    # before, since Newton's early stop: 262.70448509753834, 249.29209998097525,
-    # 251.49100056719982, 250.96141849884833, 257.21789134945567 kPa; before the cross-section
-    # became a lattice (commit 541f1bf) within 3e-6 of those
-    ("wt", "random", 262.7038740052086, 0.04541007798241614),
-    ("null", "random", 249.29213715286147, 0.14984666853804057),
-    ("0.1", "ecm", 251.4900594355382, 0.1114571711490727),
-    ("0.1", "central", 250.9614264562506, 0.12470725058956315),
-    ("0.2", "nearest_ecm", 257.21767390402374, 0.23791568202813249),
+    # values of the planar model since the banded factor got its fixed-bandwidth copy and the
+    # phase loop moved to fiber.stepping (bandwidth 8 here takes the general loop; the paper's
+    # 12 is bit-identical), a round-off change of at most 1.7e-12 (0.1 central: 250.9614264562506, stagger 0.12470725058956315);
+    # before, since the CE lengths follow Newton's last update linearly (docs/model.md N-3),
+    # which moved them by at most 4e-6 (stress) and 1.3e-5 (stagger) (the error estimate's
+    # divided differences by weights, by 2e-11); before, since Newton's early stop:
+    # 262.70448509753834, 249.29209998097525, 251.49100056719982, 250.96141849884833,
+    # 257.21789134945567 kPa; before the cross-section became a lattice (commit 541f1bf) within
+    # 3e-6 of those
+    ("wt", "random", 262.70387400543063, 0.045410077982501545),
+    ("null", "random", 249.29213715302433, 0.14984666853802053),
+    ("0.1", "ecm", 251.49005943537537, 0.11145717114969485),
+    ("0.1", "central", 250.96142645582873, 0.1247072505895249),
+    ("0.2", "nearest_ecm", 257.21767390406814, 0.23791568202812508),
 ])
 def test_planar_results_are_unchanged(desmin, placement, stress, stagger):
     r = fiber.simulate(fiber.FixedEnd(), fiber.Params(n_myofibrils=6, n_sarcomeres=40),

@@ -50,11 +50,11 @@ def _python(code, cache_dir):
 def test_after_the_warmup_no_simulation_compiles(tmp_path):
     """In a fresh numba cache: the warm-up imports neither pandas nor pyarrow, and afterwards
     simulations of every protocol, integrator, linear solver and geometry only load cached
-    kernels. Without the warm-up the same simulations compile (the check can fail)."""
+    kernels: every package kernel they dispatch is a cache hit, none a miss (a kernel the
+    warm-up did not compile would be a miss; in a cold cache all are, checked when this test
+    was written, and left out since it costs a second full compile)."""
     warm = _python("import sys, fiber.warmup as w; w.compile_kernels(); "
-                   "print(sorted({'pandas', 'pyarrow'} & set(sys.modules)))", tmp_path / "warm")
+                   "print(sorted({'pandas', 'pyarrow'} & set(sys.modules)))", tmp_path)
     assert warm.strip() == "[]"
-    after = json.loads(_python(CHECK, tmp_path / "warm"))
-    assert after["misses"] == {} and after["hits"] > 0
-    cold = json.loads(_python(CHECK, tmp_path / "cold"))
-    assert cold["misses"] and cold["hits"] == 0
+    after = json.loads(_python(CHECK, tmp_path))
+    assert after["misses"] == {} and after["hits"] >= 5
