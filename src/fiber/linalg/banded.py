@@ -63,7 +63,11 @@ def _full_columns(ab, stop, bw):
 
 @njit(cache=True, nogil=True)
 def _last_columns(ab, start):
-    """Factor columns start..n-1, where the band is cut by the matrix end."""
+    """Factor columns start..n-1, where the band is cut by the matrix end.
+
+    The same column step as :func:`_full_columns` with the band's length ``n - 1 - j`` instead
+    of ``bw``: kept apart so that the full columns' trip counts are the constant the compiler
+    unrolls (a shared ``min(bw, n - 1 - j)`` would hide it)."""
     n = ab.shape[0]
     for j in range(start, n):
         d = ab[j, 0]
