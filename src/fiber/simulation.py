@@ -14,7 +14,7 @@ from . import plausibility
 from .contractions import ContractionLog
 from .desmin import Desmin
 from .memory import check_fits
-from .mesh import build, lattice_of
+from .mesh import build_fiber, lattice_of
 from .params import Params
 from .protocols import PROTOCOL_CLASSES, Eccentric, FixedEnd, PassiveStretch, phases
 from .provenance import source_fingerprint
@@ -51,7 +51,6 @@ def simulate(protocol: PassiveStretch | FixedEnd | Eccentric, params: Params | N
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed: must be a non-negative integer (got {seed!r})")
     seed = int(seed)
-    fiber_rng, desmin_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
     R, N = params.n_myofibrils, params.n_sarcomeres
     lattice = lattice_of(params)
     check_fits(params, integrator, integrator_options.get("linear_solver", "auto"), lattice)
@@ -61,9 +60,7 @@ def simulate(protocol: PassiveStretch | FixedEnd | Eccentric, params: Params | N
         raise ValueError(f"protocol 'trace_myofibril': must be in 1..{R} (got {trace_row})")
     param_warnings = plausibility.parameter_warnings(params)
     plausibility.warn(param_warnings)
-    mask = desmin.mask_for(lattice.pair_distance, N, params.placement_sd_links, desmin_rng,
-                           params.placement_columns)
-    mesh, init = build(params, mask, protocol.sl_start_um, fiber_rng, lattice)
+    mesh, init, mask = build_fiber(params, desmin, seed, protocol.sl_start_um, lattice)
     solver = make_integrator(integrator, mesh, **integrator_options)
     plan = phases(protocol, N, float(init.sl.mean()))
     recorder = _Recorder(mesh, lattice, params, trace_row, record_positions)
@@ -74,9 +71,7 @@ def simulate(protocol: PassiveStretch | FixedEnd | Eccentric, params: Params | N
     bar = _progress(progress, sum(p.duration_s for p in plan))
 
     wall0 = time.perf_counter()
-    x = init.x.T.ravel().copy()  # flat node index j * nrow + r
-    lce = np.tile(init.sl, R)
-    grips = init.grips.copy()
+    x, lce, grips = init.state(R)
     recorder.record(0.0, "initial", 0.0, x, np.zeros_like(x), lce, grips, np.zeros(2), True, False)
     recorder.snapshot("sl_initial_um", x)
 

@@ -14,10 +14,8 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-
 from .desmin import Desmin
-from .mesh import build, lattice_of
+from .mesh import build_fiber, lattice_of
 from .params import Params
 from .protocols import Eccentric, FixedEnd, PassiveStretch, phases
 from .solvers import make_integrator
@@ -48,17 +46,11 @@ def compile_kernels() -> float:
         for integrator, options in CASES:
             for fraction in (1.0, 0.0):
                 for protocol in _protocols():
-                    fiber_rng, desmin_rng = (np.random.default_rng(s)
-                                             for s in np.random.SeedSequence(0).spawn(2))
-                    mask = Desmin(fraction=fraction).mask_for(
-                        lattice.pair_distance, params.n_sarcomeres, params.placement_sd_links,
-                        desmin_rng, params.placement_columns)
-                    mesh, init = build(params, mask, protocol.sl_start_um, fiber_rng, lattice)
+                    mesh, init, _ = build_fiber(params, Desmin(fraction=fraction), 0,
+                                                protocol.sl_start_um, lattice)
                     solver = make_integrator(integrator, mesh, **options)
                     plan = phases(protocol, params.n_sarcomeres, float(init.sl.mean()))
-                    x = init.x.T.ravel().copy()
-                    lce = np.tile(init.sl, lattice.n_myofibrils)
-                    for _ in step_phases(plan, solver, x, lce, init.grips.copy()):
+                    for _ in step_phases(plan, solver, *init.state(lattice.n_myofibrils)):
                         pass
     return time.perf_counter() - t0
 

@@ -1,9 +1,18 @@
 """The fiber mesh and its cross-section geometries (planar sheet, hexagonal bundle)."""
 
-from .build import InitialState, Links, Mesh, build, initial_lengths, lattice_links, lattice_of
+from .build import (
+    InitialState,
+    Links,
+    Mesh,
+    build,
+    build_fiber,
+    initial_lengths,
+    lattice_links,
+    lattice_of,
+)
 from .hexagonal import hexagonal_lattice
 from .lattice import Lattice
 from .planar import planar_lattice
 
-__all__ = ["InitialState", "Lattice", "Links", "Mesh", "build", "hexagonal_lattice",
+__all__ = ["InitialState", "Lattice", "Links", "Mesh", "build", "build_fiber", "hexagonal_lattice",
            "initial_lengths", "lattice_links", "lattice_of", "planar_lattice"]

@@ -10,7 +10,7 @@ tendon element from each end node to its grip. Node ``(r, j)`` has flat index
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -18,6 +18,9 @@ from ..params import Derived, Params
 from .hexagonal import hexagonal_lattice
 from .lattice import Lattice
 from .planar import planar_lattice
+
+if TYPE_CHECKING:
+    from ..desmin import Desmin
 
 
 class Links(NamedTuple):
@@ -61,6 +64,11 @@ class InitialState(NamedTuple):
     x: np.ndarray        # (nrow, N+1) node positions [um]
     grips: np.ndarray    # (2,) left and right grip positions [um]
     sl: np.ndarray       # (N,) Eq 8 initial element lengths (same in every row) [um]
+
+    def state(self, n_myofibrils: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Fresh copies of what the integrators step: node positions flat (index
+        ``j * nrow + r``) [um], CE lengths (R*N,) starting at the element lengths [um], grips [um]."""
+        return self.x.T.ravel().copy(), np.tile(self.sl, n_myofibrils), self.grips.copy()
 
 
 def initial_lengths(n_sarcomeres: int, mean_sl_um: float, range_um: float) -> np.ndarray:
@@ -146,6 +154,22 @@ def build(params: Params, mask: np.ndarray, mean_sl_um: float, rng: np.random.Ge
         ce_capacity=np.ones(R * N),
     )
     return mesh, InitialState(x=x, grips=grips, sl=sl0)
+
+
+def build_fiber(params: Params, desmin: Desmin, seed: int, mean_sl_um: float,
+                lattice: Lattice | None = None) -> tuple[Mesh, InitialState, np.ndarray]:
+    """The fiber of ``seed``: its mesh, initial state and desmin mask (candidate pairs x
+    interior columns).
+
+    The lambda variation and the link placement draw from independent streams of ``seed``, so
+    fibers of one seed are identical across desmin conditions.
+    """
+    fiber_rng, desmin_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
+    lattice = lattice if lattice is not None else lattice_of(params)
+    mask = desmin.mask_for(lattice.pair_distance, params.n_sarcomeres, params.placement_sd_links,
+                           desmin_rng, params.placement_columns)
+    mesh, init = build(params, mask, mean_sl_um, fiber_rng, lattice)
+    return mesh, init, mask
 
 
 def lattice_of(params: Params) -> Lattice:
