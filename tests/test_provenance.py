@@ -74,7 +74,7 @@ def _run_copy(src: Path) -> dict:
 def test_editing_a_law_recompiles_the_kernels_that_inline_it(tmp_path):
     src = tmp_path / "src"
     shutil.copytree(REPO / "src" / "fiber", src / "fiber", ignore=IGNORE)
-    before = _run_copy(src)  # compiles into the copy's own cache
+    before = _run_copy(src)  # the code of the original: its kernels, compiled or cached
     assert Path(before["file"]).is_relative_to(src)
     _edit(src / "fiber" / "constitutive.py", DOUBLE_PASSIVE)
     after = _run_copy(src)  # kernels.py is unchanged: numba alone would load its old code
@@ -86,7 +86,8 @@ def test_package_kernels_are_stamped_other_functions_are_not(tmp_path):
     locator = kernels.elastic_forces._cache._impl.locator
     assert isinstance(locator, jit_cache.PackageCacheLocator)
     assert locator.get_source_stamp() == ("fiber", provenance.source_fingerprint("simulation"))
-    assert Path(locator.get_cache_path()).is_relative_to(provenance.PACKAGE_DIR)
+    stamp = provenance.source_fingerprint("simulation")
+    assert Path(locator.get_cache_path()) == Path(jit_cache.cache_root()) / stamp
     (tmp_path / "elsewhere.py").write_text(
         "from numba import njit\n\n@njit(cache=True)\ndef f(x):\n    return x\n")
     spec = importlib.util.spec_from_file_location("elsewhere", tmp_path / "elsewhere.py")
@@ -95,6 +96,49 @@ def test_package_kernels_are_stamped_other_functions_are_not(tmp_path):
     other = mod.f._cache._impl.locator
     assert not isinstance(other, jit_cache.PackageCacheLocator)
     assert Path(other.get_cache_path()) != Path(locator.get_cache_path())
+
+
+COUNT_MISSES = """
+import json, sys, fiber
+from numba.core.registry import CPUDispatcher
+fiber.simulate(fiber.FixedEnd(sl_activation_um=2.6, activation_duration_s=0.05),
+               fiber.Params(n_myofibrils=3, n_sarcomeres=10), seed=1)
+hits, misses = 0, 0
+for name, module in list(sys.modules.items()):
+    for obj in vars(module).values() if name.startswith("fiber") else ():
+        if isinstance(obj, CPUDispatcher) and obj.__module__ == name:
+            hits += sum(obj.stats.cache_hits.values())
+            misses += sum(obj.stats.cache_misses.values())
+print(json.dumps({"file": fiber.__file__, "hits": hits, "misses": misses}))
+"""
+
+
+def test_a_copy_of_the_code_elsewhere_loads_the_kernels_compiled_for_it(tmp_path):
+    """The cache is keyed by the code's fingerprint, not the source's path (fiber.jit_cache):
+    once this process has run a simulation, a copy of the package in another folder runs the
+    same one without compiling anything."""
+    fiber.simulate(fiber.FixedEnd(sl_activation_um=2.6, activation_duration_s=0.05),
+                   fiber.Params(n_myofibrils=3, n_sarcomeres=10), seed=1)
+    src = tmp_path / "src"
+    shutil.copytree(REPO / "src" / "fiber", src / "fiber", ignore=IGNORE)
+    proc = subprocess.run([PYTHON, "-c", COUNT_MISSES], env=_env(src), capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    copy = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert Path(copy["file"]).is_relative_to(src)
+    assert copy["misses"] == 0 and copy["hits"] > 0
+
+
+def test_an_unwritable_cache_root_falls_back_to_numbas_own_place(tmp_path):
+    blocked = tmp_path / "blocked"
+    blocked.write_text("a file where the cache folder would go")
+    code = ("import fiber; from fiber import kernels; "
+            "print(kernels.elastic_forces._cache._impl.locator.get_cache_path())")
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(blocked)}
+    proc = subprocess.run([PYTHON, "-c", code], env=env, capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert not Path(proc.stdout.strip()).is_relative_to(blocked / "fiber")
 
 
 def test_a_locator_override_that_bypasses_the_stamp_is_reported():
