@@ -106,14 +106,13 @@ def _newton_once(mesh, x, x_hist, grips, lce_hist, lce, p_act_nN, solver="banded
         levels = (multigrid.build(mesh.nrow, mesh.n_elem + 1, mesh.links.a, mesh.links.b,
                                   coarsest_rows=1)
                   if solver == "mg" else multigrid.empty())
-        lin = (np.zeros((n, 2)), np.zeros(mesh.links.a.size), np.zeros((6, n)), True, 1e-10, 500,
-               levels)
+        lin = (np.zeros((n, 2)), np.zeros(mesh.links.a.size), np.zeros((6, n)), 1e-10, 500)
     else:
-        lin = (np.zeros((n, mesh.nrow + 1)), np.zeros(0), np.zeros((0, 0)), False, 0.0, 0,
-               multigrid.empty())
+        levels = None
+        lin = (np.zeros((n, mesh.nrow + 1)), np.zeros(0), np.zeros((0, 0)), 0.0, 0)
     return _newton(x, x_hist, grips, grips, lce_hist, lce, np.zeros(lce.size), 1e-3, p_act_nN,
                    mesh, np.zeros(n),
-                   lin, tol, 12, np.zeros(4, np.int64),
+                   lin, levels, tol, 12, np.zeros(4, np.int64),
                    np.zeros(1) if contraction is None else contraction)
 
 

@@ -8,6 +8,8 @@ import textwrap
 
 import pytest
 
+import fiber
+
 CHECK = textwrap.dedent("""
     import json, sys
     import fiber
@@ -38,6 +40,23 @@ CHECK = textwrap.dedent("""
 """)
 
 
+# The banded warm-up compiles one specialization of the Newton loop and no sparse solver;
+# the full one adds the sparse specialization (pcg and mg).
+WARM = textwrap.dedent("""
+    import json, sys
+    import fiber.warmup as w
+    from fiber.linalg import multigrid
+    from fiber.solvers import implicit
+    def compiled():
+        return [len(implicit._advance.overloads), len(multigrid.mgpcg.overloads)]
+    w.compile_kernels(sparse=False)
+    banded_only = compiled()
+    w.compile_kernels()
+    print(json.dumps({"banded_only": banded_only, "all": compiled(),
+                      "postprocessing": sorted({"pandas", "pyarrow"} & set(sys.modules))}))
+""")
+
+
 def _python(code, cache_dir):
     env = {**os.environ, "NUMBA_CACHE_DIR": str(cache_dir)}
     done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
@@ -48,13 +67,19 @@ def _python(code, cache_dir):
 
 @pytest.mark.slow
 def test_after_the_warmup_no_simulation_compiles(tmp_path):
-    """In a fresh numba cache: the warm-up imports neither pandas nor pyarrow, and afterwards
+    """In a fresh numba cache: the warm-up imports neither pandas nor pyarrow, without the
+    sparse solvers it compiles none of their code, and afterwards
     simulations of every protocol, integrator, linear solver and geometry only load cached
     kernels: every package kernel they dispatch is a cache hit, none a miss (a kernel the
     warm-up did not compile would be a miss; in a cold cache all are, checked when this test
     was written, and left out since it costs a second full compile)."""
-    warm = _python("import sys, fiber.warmup as w; w.compile_kernels(); "
-                   "print(sorted({'pandas', 'pyarrow'} & set(sys.modules)))", tmp_path)
-    assert warm.strip() == "[]"
+    warm = _python(WARM, tmp_path)
+    assert json.loads(warm) == {"banded_only": [1, 0], "all": [2, 1], "postprocessing": []}
     after = json.loads(_python(CHECK, tmp_path))
     assert after["misses"] == {} and after["hits"] >= 5
+
+
+def test_only_cross_sections_beyond_the_band_need_the_sparse_kernels():
+    from fiber.warmup import needs_sparse
+    assert not needs_sparse([fiber.Params(), fiber.Params(n_myofibrils=20, n_sarcomeres=400)])
+    assert needs_sparse([fiber.Params(), fiber.Params(geometry="hexagonal", n_myofibrils=37)])

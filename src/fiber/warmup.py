@@ -7,24 +7,33 @@ the same integrators through the same phase loop (:func:`fiber.stepping.step_pha
 fibers, in a process that never imports pandas: the workflow runs it once, before any
 simulation (rule ``compile_kernels``), and every later job loads the cached machine code.
 
-    python -m fiber.warmup
+    python -m fiber.warmup              # every path
+    python -m fiber.warmup --no-sparse  # not the sparse linear solvers (pcg, mg)
+
+The default integrator's Newton loop is compiled once for the banded Cholesky and once for the
+sparse solvers, which only cross-sections beyond the band's rows use (``auto``,
+:func:`fiber.linalg.choose`): a design without them skips half the compile
+(:func:`needs_sparse`).
 """
 
 from __future__ import annotations
 
+import argparse
 import time
+from collections.abc import Iterable
 
 from .desmin import Desmin
+from .linalg import choose
 from .mesh import build_fiber, lattice_of
 from .params import Params
 from .protocols import Eccentric, FixedEnd, PassiveStretch, phases
 from .solvers import make_integrator
 from .stepping import step_phases
 
-# (integrator, options): each compiled path of the step loops. The linear solvers are branches
-# of one compiled Newton loop, but mg and pcg have their own setup kernels.
-CASES = (("default", {}), ("default", {"linear_solver": "pcg"}),
-         ("default", {"linear_solver": "mg"}), ("paper", {}))
+# (integrator, options): each compiled path of the step loops. pcg and mg share the sparse
+# specialization of the Newton loop, but mg has its own setup kernels.
+CASES = (("default", {"linear_solver": "banded"}), ("paper", {}))
+SPARSE_CASES = (("default", {"linear_solver": "pcg"}), ("default", {"linear_solver": "mg"}))
 TINY = dict(n_myofibrils=2, n_sarcomeres=4)
 
 
@@ -35,15 +44,22 @@ def _protocols():
                       speed_L_per_s=10.0))
 
 
-def compile_kernels() -> float:
-    """Run every case of :data:`CASES` on every protocol kind, wild type and desmin null (one
-    group of rows, and rows stepped apart), on 2 x 4 fibers; returns the seconds it took."""
+def needs_sparse(params: Iterable[Params]) -> bool:
+    """Whether a run with any of ``params`` solves with a sparse solver (``auto`` by its rows)."""
+    return any(choose("auto", lattice_of(p).nrow) != "banded" for p in params)
+
+
+def compile_kernels(sparse: bool = True) -> float:
+    """Run every case of :data:`CASES` (and of :data:`SPARSE_CASES` with ``sparse``) on every
+    protocol kind, wild type and desmin null (one group of rows, and rows stepped apart), on
+    2 x 4 fibers; returns the seconds it took."""
     t0 = time.perf_counter()
+    cases = CASES + (SPARSE_CASES if sparse else ())
     for geometry in ("planar", "hexagonal"):
         params = Params(geometry=geometry, **({"n_myofibrils": 7, "n_sarcomeres": 4}
                                               if geometry == "hexagonal" else TINY))
         lattice = lattice_of(params)
-        for integrator, options in CASES:
+        for integrator, options in cases:
             for fraction in (1.0, 0.0):
                 for protocol in _protocols():
                     mesh, init, _ = build_fiber(params, Desmin(fraction=fraction), 0,
@@ -55,5 +71,14 @@ def compile_kernels() -> float:
     return time.perf_counter() - t0
 
 
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m fiber.warmup", description=__doc__.split("\n")[0])
+    parser.add_argument("--no-sparse", action="store_true",
+                        help="skip the sparse linear solvers (pcg, mg): for designs whose "
+                             "cross-sections all fit the band")
+    args = parser.parse_args(argv)
+    print(f"kernels ready in {compile_kernels(sparse=not args.no_sparse):.1f} s")
+
+
 if __name__ == "__main__":
-    print(f"kernels ready in {compile_kernels():.1f} s")
+    main()

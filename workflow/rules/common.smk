@@ -15,6 +15,7 @@ from matplotlib.colors import is_color_like
 from snakemake.exceptions import WorkflowError
 
 import fiber
+import fiber.warmup
 from fiber.design import Design, DesignError
 import fiber.global_sensitivity.calibration
 from fiber.global_sensitivity import GlobalStudy
@@ -180,6 +181,14 @@ def validation_tables():
     if MESH_SCALES:
         names.append("mesh_check")
     return {n: f"{TABLES_DIR}/{n}.parquet" for n in names}
+
+
+# The sparse solvers' kernels (half the compile) only when a run needs them: the scale study's
+# fibers, or a design mesh beyond the band's rows (fiber.warmup.needs_sparse). A global or
+# eccentric point that needs them compiles them itself.
+SPARSE_KERNELS = SCALE.enabled or fiber.warmup.needs_sparse(
+    run.spec.params_obj() for run in DESIGN.runs.values()
+)
 
 
 # ---------------------------------------------------------------- scale study (rules/scale.smk)

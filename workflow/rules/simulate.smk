@@ -21,8 +21,11 @@ rule compile_kernels:
     priority: 100
     conda:
         "../envs/fiber.yaml"
+    params:
+        sparse=SPARSE_KERNELS,
+        flags="" if SPARSE_KERNELS else "--no-sparse",
     shell:
-        f"{shlex.quote(sys.executable)} -m fiber.warmup > {{log}} 2>&1"
+        f"{shlex.quote(sys.executable)} -m fiber.warmup {{params.flags}} > {{log}} 2>&1"
 
 
 rule simulate_passive:

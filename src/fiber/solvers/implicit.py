@@ -55,9 +55,12 @@ DONE, UNDERFLOW, BAD_STATE = range(3)
 
 
 @njit(cache=True, nogil=True)
-def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, dlce, h, p_act, mesh, res, lin, tol,
-            max_iter, stats, contraction):
-    """Solve one implicit step in place (``lin``: the linear solver's arrays, :func:`_linear`).
+def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, dlce, h, p_act, mesh, res, lin, levels,
+            tol, max_iter, stats, contraction):
+    """Solve one implicit step in place (``lin``: the linear solver's arrays; ``levels``: None
+    for the banded Cholesky, else the multigrid hierarchy of the sparse solvers, empty for
+    ``pcg``). ``levels is None`` is decided when numba compiles: the banded specialization
+    holds no sparse solver, which halves its compile time.
 
     Returns ``(iterations, node, status)``: iterations used (negative on failure), the flat
     index of the node where it failed (or of the largest update of the last iteration) and
@@ -75,13 +78,18 @@ def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, dlce, h, p_act, mesh, r
     worst = 0
     previous = 0.0
     for it in range(1, max_iter + 1):
-        ab, lk, work, sparse, rtol, max_cg, levels = lin
+        ab, lk, work, rtol, max_cg = lin
         assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab, lk,
-                          sparse, dlce)
+                          levels is not None, dlce)
         bad = first_non_finite(res)
         if bad >= 0:
             return -it, bad, BAD_FORCE
-        if sparse:
+        if levels is None:
+            bad = cholesky(ab)
+            if bad >= 0:
+                return -it, bad, NOT_SPD
+            solve(ab, res)
+        else:
             if levels.nrows.shape[0]:
                 cg = multigrid.mgpcg(ab, lk, mesh.links.a, mesh.links.b, mesh.nrow, res, work,
                                      rtol, max_cg, levels)
@@ -91,11 +99,6 @@ def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, dlce, h, p_act, mesh, r
                 node = max(0, int(work[5, 0]))
                 return -it, node, NOT_SPD if cg == PCG_NOT_SPD else NO_PCG
             stats[3] += cg
-        else:
-            bad = cholesky(ab)
-            if bad >= 0:
-                return -it, bad, NOT_SPD
-            solve(ab, res)
         bad = first_non_finite(res)
         if bad >= 0:
             return -it, bad, BAD_UPDATE
@@ -198,7 +201,7 @@ def _ce_node(q, mesh):
 
 @njit(cache=True, nogil=True)
 def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newton, grips0, gv,
-             t0, t_on, t_off, mesh, vel, res, lin, stats, fail, contraction, pop_factor,
+             t0, t_on, t_off, mesh, vel, res, lin, levels, stats, fail, contraction, pop_factor,
              popping):
     """Adaptive steps from the newest history point until ``t_stop``, compiled end to end.
 
@@ -270,8 +273,8 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
         p_act = drive(t_new, t_on, t_off, mesh.p0, mesh.tau_act, mesh.tau_relax)
         tight = pop_factor if popping[0] > 0.0 else 1.0
         it, node, reason = _newton(x, x_hist, g_new, g_hist, lce_hist, lce, dlce, h_eff, p_act,
-                                   mesh, res, lin, newton_tol * tight, max_newton, stats,
-                                   contraction)
+                                   mesh, res, lin, levels, newton_tol * tight, max_newton,
+                                   stats, contraction)
         stats[2] += abs(it)
         accepted = it > 0
         factor = 0.25  # after a failed Newton or a non-finite trial state (N-4)
@@ -382,14 +385,14 @@ class ImplicitIntegrator(Integrator):
         n_ce = int((mesh.ce_row >= 0).sum()) * mesh.n_elem
         self._res = np.zeros(n)
         if self.linear_solver in ("pcg", "mg"):
-            levels = (multigrid.build(mesh.nrow, mesh.n_elem + 1, mesh.links.a, mesh.links.b,
-                                      mesh.links.k)
-                      if self.linear_solver == "mg" else multigrid.empty())
-            self._lin = (np.zeros((n, 2)), np.zeros(mesh.links.a.size), np.zeros((6, n)), True,
-                         float(pcg_rtol), int(pcg_max_iter), levels)
+            self._levels = (multigrid.build(mesh.nrow, mesh.n_elem + 1, mesh.links.a,
+                                            mesh.links.b, mesh.links.k)
+                            if self.linear_solver == "mg" else multigrid.empty())
+            self._lin = (np.zeros((n, 2)), np.zeros(mesh.links.a.size), np.zeros((6, n)),
+                         float(pcg_rtol), int(pcg_max_iter))
         else:
-            self._lin = (np.zeros((n, mesh.nrow + 1)), np.zeros(0), np.zeros((0, 0)), False,
-                         0.0, 0, multigrid.empty())
+            self._levels = None  # the banded specialization of _advance (see _newton)
+            self._lin = (np.zeros((n, mesh.nrow + 1)), np.zeros(0), np.zeros((0, 0)), 0.0, 0)
         self._ht = np.zeros(3)
         self._hx = np.zeros((3, n))
         self._hl = np.zeros((3, n_ce))
@@ -435,8 +438,8 @@ class ImplicitIntegrator(Integrator):
         self._nh, self.h, code = _advance(
             self._ht, self._hx, self._hl, self._nh, self.h, t_stop, exact, self.atol, self.h_max,
             self.newton_tol, self.max_newton, self.grips0, self.grip_velocity, self.t0, t_on, t_off,
-            self.mesh, self._vel, self._res, self._lin, stats, self._fail, self._contraction,
-            self.pop_factor, self._popping)
+            self.mesh, self._vel, self._res, self._lin, self._levels, stats, self._fail,
+            self._contraction, self.pop_factor, self._popping)
         self.n_popping_steps += int(stats[4])
         self.n_steps += int(stats[0])
         self.n_rejected += int(stats[1])
