@@ -68,8 +68,8 @@ def analyze(study: GlobalStudy, stage: str, table: pd.DataFrame, selected: Seque
     from SALib.analyze import sobol as sobol_analyze
 
     fs = study.stage_factors(stage, selected)
-    names = [f.name for f in fs]
-    problem = {"num_vars": len(fs), "names": names, "bounds": [[0.0, 1.0]] * len(fs)}
+    problem = study.problem(stage, selected)
+    names = problem["names"]
     X = table[[f"u_{n}" for n in names]].to_numpy(float)
     rows = []
     for out in outputs or list(ANALYSED):

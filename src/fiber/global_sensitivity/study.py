@@ -2,7 +2,7 @@
 
 :class:`GlobalStudy` is built from the workflow's config (the ``global_sensitivity`` block
 with the ``model``, ``protocols`` and ``integrator`` of the reproduction, validated here with
-errors naming the config key). It holds the SALib :class:`~SALib.ProblemSpec` of each stage,
+errors naming the config key). It holds the SALib problem of each stage,
 the sample points (unit values and the :class:`~fiber.Params` overrides they mean), the file
 each point writes and the batches a workflow job evaluates. The same object drives the
 workflow (one job per point) and a notebook:
@@ -116,21 +116,25 @@ class GlobalStudy:
             raise ValueError("the Sobol factors come from the screening (factors: auto): pass `selected`")
         return ff.select(list(names))
 
-    def problem(self, stage: str, selected: Sequence[str] | None = None):
-        from SALib import ProblemSpec
-
+    def problem(self, stage: str, selected: Sequence[str] | None = None) -> dict:
+        """The stage's SALib problem: its factors on the unit interval."""
         fs = self.stage_factors(stage, selected)
-        return ProblemSpec({"names": [f.name for f in fs], "bounds": [[0.0, 1.0]] * len(fs),
-                            "outputs": list(OUTPUTS)})
+        return {"num_vars": len(fs), "names": [f.name for f in fs],
+                "bounds": [[0.0, 1.0]] * len(fs), "outputs": list(OUTPUTS)}
 
     def sample(self, stage: str, selected: Sequence[str] | None = None) -> np.ndarray:
-        sp = self.problem(stage, selected)
+        # SALib's samplers themselves, the ones ProblemSpec.sample_morris / sample_sobol call:
+        # a ProblemSpec imports every analyzer (matplotlib with them), 2-4 s of every point job
+        from SALib.sample import morris, sobol
+
+        problem = self.problem(stage, selected)
         if stage == "morris":
-            sp.sample_morris(self.morris["trajectories"], num_levels=self.morris["levels"],
-                             seed=self.morris["seed"])
+            rows = morris.sample(problem, self.morris["trajectories"],
+                                 num_levels=self.morris["levels"], seed=self.morris["seed"])
         else:
-            sp.sample_sobol(self.sobol["base_samples"], calc_second_order=False, seed=self.sobol["seed"])
-        return np.asarray(sp.samples, float)
+            rows = sobol.sample(problem, self.sobol["base_samples"], calc_second_order=False,
+                                seed=self.sobol["seed"])
+        return np.asarray(rows, float)
 
     def points(self, stage: str, selected: Sequence[str] | None = None) -> list[Point]:
         """The sample points of a stage; ``"default"`` is the one point of the base parameter set.
