@@ -2,6 +2,17 @@ import pytest
 
 import fiber
 
+# The longest files first: under pytest-xdist's --dist loadfile every file runs on one worker,
+# in collection order, and a long file dispatched last would leave the other worker idle.
+LONGEST_FIRST = ("test_workflow.py", "test_numerics.py", "test_global_sensitivity.py",
+                 "test_slurm.py", "test_scale.py", "test_eccentric_study.py", "test_warmup.py",
+                 "test_provenance.py", "test_hexagonal.py")
+
+
+def pytest_collection_modifyitems(items):
+    rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: the rest in order
+
 
 @pytest.fixture(scope="session")
 def small_params():
