@@ -1,6 +1,6 @@
 """Compile (or load from numba's cache) every kernel a simulation runs, without pandas.
 
-The first simulation after an install or a source edit compiles the kernels, ~25 s. Done by
+The first simulation after an install or a source edit compiles the kernels (20-55 s here). Done by
 the workflow's first jobs, that compile ran once per concurrent job and, with pandas and
 pyarrow already imported, took a job's peak memory to ~450 MB. :func:`compile_kernels` drives
 the same integrators through the same phase loop (:func:`fiber.stepping.step_phases`) on tiny
