@@ -22,7 +22,6 @@ rule compile_kernels:
     conda:
         "../envs/fiber.yaml"
     params:
-        sparse=SPARSE_KERNELS,
         flags="" if SPARSE_KERNELS else "--no-sparse",
     shell:
         f"{shlex.quote(sys.executable)} -m fiber.warmup {{params.flags}} > {{log}} 2>&1"
