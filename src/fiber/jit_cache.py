@@ -65,27 +65,27 @@ def _prune(root: str, keep: str) -> None:
 
 
 class PackageCacheLocator(_CacheLocator):
-    """A package function's cache, in ``path`` (``<cache_root>/<stamp>/<its folder in the
-    package>``, or numba's own choice where that cannot be written), stamped with the package
-    fingerprint ``stamp``; ``lineno`` tells apart functions of one name in one file, as numba's
-    own locators do."""
+    """A package function's cache, in ``path`` (``<shared_root>/<stamp>/<its folder in the
+    package>``, or numba's own choice where that cannot be written, ``shared_root`` None),
+    stamped with the package fingerprint ``stamp``; ``lineno`` tells apart functions of one name
+    in one file, as numba's own locators do."""
 
-    def __init__(self, path: str, stamp: str, lineno: int, shared: bool) -> None:
+    def __init__(self, path: str, stamp: str, lineno: int, shared_root: str | None) -> None:
         self._path = path
         self._stamp = stamp
         self._lineno = lineno
-        self._shared = shared
+        self._root = shared_root  # None: numba's own place, nothing to touch or prune
 
     def ensure_cache_path(self) -> None:
-        if not self._shared:
+        if self._root is None:
             super().ensure_cache_path()
             return
-        folder = os.path.join(cache_root(), self._stamp)
+        folder = os.path.join(self._root, self._stamp)
         fresh = not os.path.isdir(folder)
         super().ensure_cache_path()
         os.utime(folder)  # in use: not pruned
         if fresh:
-            _prune(cache_root(), self._stamp)
+            _prune(self._root, self._stamp)
 
     def get_cache_path(self) -> str:
         return self._path
@@ -106,7 +106,8 @@ class PackageCacheLocator(_CacheLocator):
             return None
         stamp = provenance.jit_fingerprint(rel.replace(os.sep, "/"))
         lineno = py_func.__code__.co_firstlineno
-        locator = cls(os.path.join(cache_root(), stamp, os.path.dirname(rel)), stamp, lineno, True)
+        root = cache_root()
+        locator = cls(os.path.join(root, stamp, os.path.dirname(rel)), stamp, lineno, root)
         try:
             locator.ensure_cache_path()
             return locator
@@ -116,7 +117,7 @@ class PackageCacheLocator(_CacheLocator):
             if other is not cls:
                 inner = other.from_function(py_func, py_file)
                 if inner is not None:
-                    return cls(inner.get_cache_path(), stamp, lineno, False)
+                    return cls(inner.get_cache_path(), stamp, lineno, None)
         return None
 
 
