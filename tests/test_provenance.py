@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from jit_stats import CACHE_STATS
 
 import fiber
 from fiber import aggregate as A
@@ -99,18 +100,10 @@ def test_package_kernels_are_stamped_other_functions_are_not(tmp_path):
 
 
 COUNT_MISSES = """
-import json, sys, fiber
-from numba.core.registry import CPUDispatcher
+import fiber
 fiber.simulate(fiber.FixedEnd(sl_activation_um=2.6, activation_duration_s=0.05),
                fiber.Params(n_myofibrils=3, n_sarcomeres=10), seed=1)
-hits, misses = 0, 0
-for name, module in list(sys.modules.items()):
-    for obj in vars(module).values() if name.startswith("fiber") else ():
-        if isinstance(obj, CPUDispatcher) and obj.__module__ == name:
-            hits += sum(obj.stats.cache_hits.values())
-            misses += sum(obj.stats.cache_misses.values())
-print(json.dumps({"file": fiber.__file__, "hits": hits, "misses": misses}))
-"""
+""" + CACHE_STATS
 
 
 def test_a_copy_of_the_code_elsewhere_loads_the_kernels_compiled_for_it(tmp_path):
@@ -126,7 +119,7 @@ def test_a_copy_of_the_code_elsewhere_loads_the_kernels_compiled_for_it(tmp_path
     assert proc.returncode == 0, proc.stderr[-3000:]
     copy = json.loads(proc.stdout.strip().splitlines()[-1])
     assert Path(copy["file"]).is_relative_to(src)
-    assert copy["misses"] == 0 and copy["hits"] > 0
+    assert copy["misses"] == {} and copy["hits"] > 0
 
 
 def test_an_unwritable_cache_root_falls_back_to_numbas_own_place(tmp_path):

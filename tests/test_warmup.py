@@ -7,13 +7,12 @@ import sys
 import textwrap
 
 import pytest
+from jit_stats import CACHE_STATS
 
 import fiber
 
 CHECK = textwrap.dedent("""
-    import json, sys
     import fiber
-    from numba.core.registry import CPUDispatcher
     small = fiber.Params(n_myofibrils=3, n_sarcomeres=10)
     for integrator in ("default", "paper"):
         for fraction in (1.0, 0.0):
@@ -28,16 +27,7 @@ CHECK = textwrap.dedent("""
     hexagonal = fiber.Params(geometry="hexagonal", n_myofibrils=7, n_sarcomeres=10)
     fiber.simulate(fiber.FixedEnd(activation_duration_s=0.02), hexagonal, fiber.Desmin(), seed=1,
                    linear_solver="mg")
-    hits, misses = 0, {}
-    for name, module in list(sys.modules.items()):
-        if name.startswith("fiber"):
-            for attr, obj in vars(module).items():
-                if isinstance(obj, CPUDispatcher) and obj.__module__ == name:
-                    hits += sum(obj.stats.cache_hits.values())
-                    if sum(obj.stats.cache_misses.values()):
-                        misses[name + "." + attr] = sum(obj.stats.cache_misses.values())
-    print(json.dumps({"hits": hits, "misses": misses}))
-""")
+""") + CACHE_STATS
 
 
 # The banded warm-up compiles one specialization of the Newton loop and no sparse solver;
