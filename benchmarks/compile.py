@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import shutil
 import statistics
 import subprocess
 import sys
@@ -36,20 +35,14 @@ def _timed(cmd: list[str], cache: str, cwd: str) -> float:
 
 
 def measure() -> dict[str, float]:
-    with tempfile.TemporaryDirectory() as tmp:
-        def fresh(name: str) -> str:
-            path = os.path.join(tmp, name)
-            shutil.rmtree(path, ignore_errors=True)
-            return path
-
-        out = os.path.join(tmp, "run.parquet")
-        run = [FIBER, "run", "fixed-end", "--out", out]
+    with tempfile.TemporaryDirectory() as tmp:  # a new, empty cache directory per case
+        run = [FIBER, "run", "fixed-end", "--out", os.path.join(tmp, "run.parquet")]
         times = {
             "warmup --no-sparse": _timed([sys.executable, "-m", "fiber.warmup", "--no-sparse"],
-                                         fresh("a"), tmp),
-            "warmup": _timed([sys.executable, "-m", "fiber.warmup"], fresh("b"), tmp),
+                                         os.path.join(tmp, "a"), tmp),
+            "warmup": _timed([sys.executable, "-m", "fiber.warmup"], os.path.join(tmp, "b"), tmp),
         }
-        cache = fresh("c")
+        cache = os.path.join(tmp, "c")
         times["fiber run (cold)"] = _timed(run, cache, tmp)
         times["fiber run (warm)"] = _timed(run, cache, tmp)
         return times
