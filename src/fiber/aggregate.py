@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
-from scipy import stats
+from scipy.special import stdtr
 
 from .durable import fsync_directory, fsync_file
 from .provenance import source_fingerprint
@@ -241,7 +241,9 @@ def welch(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float]:
         return math.nan, math.nan, math.nan
     t = (a.mean() - b.mean()) / math.sqrt(se2)
     dof = se2 ** 2 / (va ** 2 / (na - 1) + vb ** 2 / (nb - 1))
-    return float(t), float(dof), float(2.0 * stats.t.sf(abs(t), dof))
+    # scipy.stats.t.sf(|t|, dof) is stdtr(dof, -|t|); scipy.stats itself costs ~2 s to import,
+    # paid by every Snakefile parse and job that imports this module
+    return float(t), float(dof), float(2.0 * stdtr(dof, -abs(t)))
 
 
 def compare(df: pd.DataFrame, by: str | Sequence[str], value: str, a: str = "null", b: str = "wt",
