@@ -240,6 +240,18 @@ def test_check_names_a_non_finite_contractile_length():
         make_integrator("default", mesh).check(x, 0.5, lce)
 
 
+def test_default_agrees_with_paper_scheme_through_the_whole_passive_stretch(small_params):
+    """2.2 -> 5 um on the 4 x 20 fiber: the stress trace within 0.01 % and the stagger within 1 %
+    (the 10 x 200 test in tests/test_numerics.py covers the stiff range only, for its cost)."""
+    runs = {name: fiber.simulate(fiber.PassiveStretch(), small_params, fiber.Desmin(), seed=1,
+                                 integrator=name) for name in ("default", "paper")}
+    ref, ours = runs["paper"].time_series, runs["default"].time_series
+    assert ref.mean_sl_um.iloc[0] < 2.3 and ref.mean_sl_um.iloc[-1] > 4.9
+    np.testing.assert_allclose(ours.stress_kPa, ref.stress_kPa, rtol=1e-4, atol=1e-4 * ref.stress_kPa.max())
+    np.testing.assert_allclose(ours.mean_stagger_um, ref.mean_stagger_um, rtol=1e-2,
+                               atol=1e-2 * ref.mean_stagger_um.max())
+
+
 def test_phase_end_is_not_overshot(small_params):
     """The step before the last sample of a stretch may pass the phase end (here by 10 ms);
     the state at the end must still be the one at the end, as in the paper scheme."""

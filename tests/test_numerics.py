@@ -323,8 +323,9 @@ def test_elastic_forces_is_the_residual_without_viscosity():
 
 # --- default integrator vs the paper scheme on the paper's 10 x 200 mesh (N-3) ---------------
 # The paper scheme takes 0.01 ms steps (0.1-0.25 ms of wall time each at 10 x 200): the passive
-# stretch from 3.4 um costs ~40 s (from 2.2 um, twice that, through a range where the passive
-# stress stays below 6 kPa), a fixed-end run with the activation cut from 2.5 s to 0.5 s ~50 s
+# stretch from 4.2 um, through the stiff range of the ECM's law up to ~400 kPa, costs ~20 s (from
+# 2.2 um four times that; the whole stretch is compared on the 4 x 20 fiber,
+# tests/test_integrators.py), a fixed-end run with the activation cut from 2.5 s to 0.5 s ~50 s
 # (at 0.5 s the stress is 12 % below its 2.5 s value and the stagger 50 % above its 10 ms value).
 # Tolerances (N-3): the fixed-end stress within 0.01 %, the stress trace past the steep start of
 # the Eq 9 ramp within 0.05 % (measured 0.036 %; atol_um = 5e-5 exceeds it), stagger within 1 %.
@@ -348,7 +349,7 @@ def _assert_stagger_agrees(ours, ref, rel):
 
 @pytest.mark.slow
 def test_default_agrees_with_paper_scheme_10x200_passive_stretch():
-    runs = _both(fiber.PassiveStretch(sl_start_um=3.4), fiber.Desmin())
+    runs = _both(fiber.PassiveStretch(sl_start_um=4.2), fiber.Desmin())
     ref, ours = runs["paper"], runs["default"]
     assert ours.summary["final_mean_sl_um"] == pytest.approx(ref.summary["final_mean_sl_um"], abs=1e-5)
     stress, stress_ref = ours.time_series.stress_kPa, ref.time_series.stress_kPa
