@@ -357,27 +357,37 @@ def _tables(repo: Path) -> dict[str, pd.DataFrame]:
 
 def test_kill_and_resume_gives_the_uninterrupted_results(smoke, tmp_path):
     """kill -9 of the whole snakemake process group mid-run, then the documented recovery
-    (snakemake --unlock, the same command again) ends with the tables of an uninterrupted run."""
+    (snakemake --unlock, the same command again) ends with the tables of an uninterrupted run.
+    The run starts from a copy of the finished smoke workflow without the run files of the
+    partial-desmin, Table 1, length-tension and mesh-check studies and without its tables (what a
+    half-done run looks like, at half the cost of starting from nothing)."""
     done, _ = smoke
-    repo = _copy_repo(tmp_path / "repo")
+    repo = tmp_path / "repo"
+    shutil.copytree(done, repo, symlinks=True, ignore=shutil.ignore_patterns("locks"))
+    runs = repo / "results" / "runs"
+    for study in ("desmin", "sensitivity", "length-tension", "mesh"):
+        shutil.rmtree(runs / study)
+    shutil.rmtree(repo / "results" / "tables")  # else the up-to-date aggregates need no runs
+    (repo / "results" / "validation.md").unlink()
+    n_kept = len(list(runs.rglob("*.parquet")))
     cmd = [SNAKEMAKE, "-j2", "--configfile", "config/smoke.yaml"]
     log = (tmp_path / "first.log").open("w")
     proc = subprocess.Popen(cmd, cwd=repo, stdout=log, stderr=subprocess.STDOUT, env=_env(repo),
                             start_new_session=True)  # its own process group, jobs included
-    runs = repo / "results" / "runs"
     n_total = len(list((done / "results" / "runs").rglob("*.parquet")))
+    assert n_total - n_kept >= 20
     deadline = time.monotonic() + 300
     try:
-        while len(list(runs.rglob("*.parquet"))) < 10:
+        while len(list(runs.rglob("*.parquet"))) < n_kept + 6:
             assert proc.poll() is None, "the workflow ended before it could be interrupted"
             assert time.monotonic() < deadline, "no run files after 300 s"
-            time.sleep(0.2)
+            time.sleep(0.1)
     finally:
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
         log.close()
     n_before = len(list(runs.rglob("*.parquet")))
-    assert 10 <= n_before < n_total
+    assert n_kept + 6 <= n_before < n_total
     assert proc.returncode == -signal.SIGKILL
 
     # the killed run left its lock: the same command refuses to start and says how to go on
