@@ -311,7 +311,7 @@ def test_lint_and_format_clean():
     assert fmt.returncode == 0, fmt.stderr
 
 
-@pytest.mark.parametrize("edit, key", [
+BAD_CONFIGS = [
     (lambda c: c.update(unknown_block=1), "unknown_block"),
     (lambda c: c["passive"].update(seeds="ten"), "seeds"),
     (lambda c: c["desmin_study"]["fractions"].append(1.5), "desmin_study.fractions[2]"),
@@ -329,7 +329,37 @@ def test_lint_and_format_clean():
     (lambda c: c["desmin_study"].update(placements=[]), "placements"),
     (lambda c: c["sensitivity"].update(seeds=5), "sensitivity.seeds"),
     (lambda c: c["length_tension"].update(sl_activation_um=[1.5]), "length_tension.sl_activation_um[0]"),
-])
+    (lambda c: c.update(targets=["scale"]), "scale is a target but scale_study.enabled is false"),
+]
+
+
+def _parts(key) -> tuple[str, ...]:
+    return (key,) if isinstance(key, str) else key
+
+
+@pytest.mark.parametrize("edit, key", BAD_CONFIGS)
+def test_bad_config_is_rejected_naming_the_key(tmp_path, edit, key):
+    """The Snakefile's checks in order, in this process: the schema (Snakemake's validate, as
+    the Snakefile calls it), then fiber.workflow_config.check_config."""
+    from snakemake.exceptions import WorkflowError
+    from snakemake.utils import validate
+
+    from fiber.design import DesignError, merged_config
+    from fiber.workflow_config import check_config
+
+    (tmp_path / "config").mkdir()
+    shutil.copy(REPO / "config" / "smoke.yaml", tmp_path / "config")
+    cfg = merged_config(REPO / "config" / "config.yaml", tmp_path / _write_config(tmp_path, "bad.yaml", edit))
+    with pytest.raises((WorkflowError, DesignError)) as exc:
+        validate(cfg, str(REPO / "workflow" / "schemas" / "config.schema.yaml"))
+        check_config(cfg)
+    for part in _parts(key):
+        assert part in str(exc.value)
+
+
+# Through the workflow itself: one case of the schema, of the design, of the colours and the
+# integrator (the issue's case: it used to pass a dry run).
+@pytest.mark.parametrize("edit, key", [BAD_CONFIGS[i] for i in (0, 2, 7, 9)])
 def test_bad_config_fails_before_any_job_naming_the_key(tmp_path, edit, key):
     repo = tmp_path / "repo"
     shutil.copytree(REPO / "config", repo / "config")
@@ -337,11 +367,11 @@ def test_bad_config_fails_before_any_job_naming_the_key(tmp_path, edit, key):
                     ignore=shutil.ignore_patterns("__pycache__"))
     cfg = _write_config(repo, "bad.yaml", edit)
     procs = [_snakemake(repo, "-j1", "--configfile", cfg)]
-    if "integrator" in str(key):  # the issue's case: it used to pass a dry run
+    if "integrator" in str(key):
         procs.append(_snakemake(repo, "-n", "-j1", "--configfile", cfg))
     for p in procs:
         assert p.returncode != 0
-        for part in (key,) if isinstance(key, str) else key:
+        for part in _parts(key):
             assert part in p.stdout + p.stderr, p.stderr[-2000:]
         assert "rule " not in p.stdout  # no job was scheduled
     assert not (repo / "results").exists()

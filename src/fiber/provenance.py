@@ -59,10 +59,11 @@ POSTPROCESSING: dict[str, tuple[str, ...]] = {
                   "eccentric/report.py", "figures.py"),
 }
 # Never imported by the workflow's jobs. The CLI and the calibration study are not used by the
-# workflow at all; the design is read when Snakemake builds the DAG, and what it decides for a
-# job (its RunSpecs) is that job's params, which the params trigger already compares (the
-# global study's jobs use its helpers, so the "global" fingerprint includes it).
-NOT_IN_WORKFLOW = ("cli.py", "calibration.py", "design.py")
+# workflow at all; the design and the config checks are read when Snakemake builds the DAG,
+# and what they decide for a job (its RunSpecs) is that job's params, which the params trigger
+# already compares (the global study's jobs use the design's helpers, so the "global"
+# fingerprint includes it).
+NOT_IN_WORKFLOW = ("cli.py", "calibration.py", "design.py", "workflow_config.py")
 PARTS = ("simulation", *POSTPROCESSING)
 
 

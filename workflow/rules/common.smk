@@ -11,19 +11,17 @@ import shlex
 import sys
 from pathlib import Path
 
-from matplotlib.colors import is_color_like
 from snakemake.exceptions import WorkflowError
 
 import fiber
 import fiber.warmup
-from fiber.design import Design, DesignError
+from fiber.design import DesignError
 import fiber.global_sensitivity.calibration
-from fiber.global_sensitivity import GlobalStudy
-from fiber.scale import ScaleStudy
-from fiber.eccentric import EccentricStudy
+import fiber.workflow_config
+from fiber.workflow_config import check_config
 from fiber.figures import FIG2_FIELDS
 
-RUNS_DIR = "results/runs"
+RUNS_DIR = fiber.workflow_config.RUNS_DIR
 TABLES_DIR = "results/tables"
 FIGURES_DIR = "results/figures"
 LOGS_DIR = "results/logs"
@@ -40,42 +38,19 @@ def config_error(key, message):
 
 
 # ---------------------------------------------------------------- config checks
+# every study object, the targets and the figure colours (fiber.workflow_config)
 try:
-    DESIGN = Design(config, runs_dir=RUNS_DIR)
+    CHECKED = check_config(config)
 except DesignError as exc:
     config_error(exc.key, str(exc).split(": ", 1)[1])
-
-TARGETS = config.get("targets", ["reproduction"])
-GLOBAL_DIR = "results/global"
-try:
-    GLOBAL = GlobalStudy(config, out_dir=GLOBAL_DIR)
-except DesignError as exc:
-    config_error(exc.key, str(exc).split(": ", 1)[1])
-if "global_sensitivity" in TARGETS and not GLOBAL.enabled:
-    config_error(
-        "targets",
-        "global_sensitivity is a target but global_sensitivity.enabled is false",
-    )
-SCALE_DIR = "results/scale"
-try:
-    SCALE = ScaleStudy(config, out_dir=SCALE_DIR)
-except DesignError as exc:
-    config_error(exc.key, str(exc).split(": ", 1)[1])
-if {"scale", "scale_large"} & set(TARGETS) and not SCALE.enabled:
-    config_error("targets", "scale is a target but scale_study.enabled is false")
-if "scale_large" in TARGETS and not SCALE.large:
-    config_error(
-        "targets", "scale_large is a target but scale_study.large is not given"
-    )
-ECC_DIR = "results/eccentric"
-try:
-    ECCENTRIC = EccentricStudy(config, out_dir=ECC_DIR)
-except DesignError as exc:
-    config_error(exc.key, str(exc).split(": ", 1)[1])
-if "eccentric" in TARGETS and not ECCENTRIC.enabled:
-    config_error(
-        "targets", "eccentric is a target but eccentric_study.enabled is false"
-    )
+DESIGN = CHECKED.design
+TARGETS = list(CHECKED.targets)
+GLOBAL = CHECKED.global_study
+SCALE = CHECKED.scale
+ECCENTRIC = CHECKED.eccentric
+GLOBAL_DIR = fiber.workflow_config.GLOBAL_DIR
+SCALE_DIR = fiber.workflow_config.SCALE_DIR
+ECC_DIR = fiber.workflow_config.ECCENTRIC_DIR
 
 BASE = DESIGN.base
 FIXED_END = DESIGN.fixed_end
@@ -86,18 +61,6 @@ LT_POINTS = DESIGN.lt_points
 MESH_SCALES = DESIGN.mesh_scales
 
 FIGURES = config["figures"]
-# the schema checks every style key and type; colours need matplotlib to be checked
-for name, block in FIGURES.items():
-    block = block or {}
-    colors = {k: block[k] for k in ("wt_color", "null_color") if k in block}
-    colors.update({f"colors.{k}": v for k, v in (block.get("colors") or {}).items()})
-    for key, value in colors.items():
-        if not is_color_like(value):
-            config_error(
-                f"figures.{name}.{key}",
-                f"{value!r} is not a matplotlib colour (a name such as 'black', "
-                "'#rrggbb' or a grey level such as '0.5')",
-            )
 
 
 def style(name):
