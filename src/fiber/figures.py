@@ -30,14 +30,6 @@ DEFAULT_STYLE: dict[str, Any] = {
     "colors": {"random": "#1f4fd1", "ecm": "#d62728", "central": "#000000"},
 }
 
-# Params fields Fig 2 depends on (the workflow passes only these).
-FIG2_FIELDS = (
-    "myofibril_diameter_um", "max_contractile_stress_kPa", "n_myofibrils", "passive_m_um",
-    "passive_lambda_um", "passive_stress_at_m_kPa", "lt_zero_short_um", "lt_knee_um",
-    "lt_knee_force", "lt_plateau_start_um", "lt_plateau_end_um", "lt_zero_long_um",
-    "ecm_stress_at_slmax_kPa", "ecm_sl_max_um", "ecm_lambda_um", "endomysium_thickness_um",
-    "mesh_depth_um", "ecm_model", "reference_sl_um", "myofibril_section",
-)
 PLACEMENT_LABELS = {"random": "Random", "ecm": "Near ECM", "central": "Away from ECM",
                     "nearest_ecm": "ECM-interface links only"}
 

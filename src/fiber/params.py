@@ -186,6 +186,16 @@ class Derived:
 DESMIN_FIELDS = frozenset({"desmin_modulus_MPa", "desmin_filament_diameter_nm",
                            "myofibril_spacing_nm", "placement_sd_links", "placement_columns"})
 PLACEMENT_FIELDS = frozenset({"placement_sd_links", "placement_columns"})
+# Fields the model curves of Fig 2 read (fiber.figures.fig2: the passive laws of myofibrils and
+# ECM and the length-tension curve); the workflow passes only these to that figure's job. Kept
+# here, not in fiber.figures, so the Snakefile need not import matplotlib.pyplot to read it.
+FIG2_FIELDS = (
+    "myofibril_diameter_um", "max_contractile_stress_kPa", "n_myofibrils", "passive_m_um",
+    "passive_lambda_um", "passive_stress_at_m_kPa", "lt_zero_short_um", "lt_knee_um",
+    "lt_knee_force", "lt_plateau_start_um", "lt_plateau_end_um", "lt_zero_long_um",
+    "ecm_stress_at_slmax_kPa", "ecm_sl_max_um", "ecm_lambda_um", "endomysium_thickness_um",
+    "mesh_depth_um", "ecm_model", "reference_sl_um", "myofibril_section",
+)
 
 
 def relevant_fields(desmin_fraction: float) -> list[str]:

@@ -19,7 +19,7 @@ from fiber.design import DesignError
 import fiber.global_sensitivity.calibration
 import fiber.workflow_config
 from fiber.workflow_config import check_config
-from fiber.figures import FIG2_FIELDS
+from fiber.params import FIG2_FIELDS
 
 RUNS_DIR = fiber.workflow_config.RUNS_DIR
 TABLES_DIR = "results/tables"
