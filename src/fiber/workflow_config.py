@@ -7,6 +7,7 @@ checks that each target a config names is enabled and that every figure colour i
 matplotlib can draw. Every error is a :class:`~fiber.design.DesignError` naming its config key.
 
 >>> from snakemake.utils import validate                                    # doctest: +SKIP
+>>> from fiber.design import merged_config                                 # doctest: +SKIP
 >>> config = merged_config("config/config.yaml", "config/smoke.yaml")       # doctest: +SKIP
 >>> validate(config, "workflow/schemas/config.schema.yaml")                 # doctest: +SKIP
 >>> checked = check_config(config)                                          # doctest: +SKIP
