@@ -338,7 +338,7 @@ def _parts(key) -> tuple[str, ...]:
 
 
 @pytest.mark.parametrize("edit, key", BAD_CONFIGS)
-def test_bad_config_is_rejected_naming_the_key(tmp_path, edit, key):
+def test_bad_config_is_rejected_naming_the_key(edit, key):
     """The Snakefile's checks in order, in this process: the schema (Snakemake's validate, as
     the Snakefile calls it), then fiber.workflow_config.check_config."""
     from snakemake.exceptions import WorkflowError
@@ -347,9 +347,8 @@ def test_bad_config_is_rejected_naming_the_key(tmp_path, edit, key):
     from fiber.design import DesignError, merged_config
     from fiber.workflow_config import check_config
 
-    (tmp_path / "config").mkdir()
-    shutil.copy(REPO / "config" / "smoke.yaml", tmp_path / "config")
-    cfg = merged_config(REPO / "config" / "config.yaml", tmp_path / _write_config(tmp_path, "bad.yaml", edit))
+    cfg = merged_config(REPO / "config" / "config.yaml", REPO / "config" / "smoke.yaml")
+    edit(cfg)  # the smoke config's values win the merge key by key, so this is the edited file
     with pytest.raises((WorkflowError, DesignError)) as exc:
         validate(cfg, str(REPO / "workflow" / "schemas" / "config.schema.yaml"))
         check_config(cfg)
@@ -378,6 +377,12 @@ def test_bad_config_fails_before_any_job_naming_the_key(tmp_path, edit, key):
 
 
 # ---------------------------------------------------------------- interruption and corruption
+def _copy_finished(done: Path, dest: Path, *leave_out: str) -> Path:
+    """A copy of a finished workflow run (results and Snakemake's records, mtimes kept)."""
+    shutil.copytree(done, dest, symlinks=True, ignore=shutil.ignore_patterns("locks", *leave_out))
+    return dest
+
+
 def _tables(repo: Path) -> dict[str, pd.DataFrame]:
     tables = repo / "results" / "tables"
     out = {p.name: pd.read_parquet(p) for p in sorted(tables.glob("*.parquet"))}
@@ -392,8 +397,7 @@ def test_kill_and_resume_gives_the_uninterrupted_results(smoke, tmp_path):
     partial-desmin, Table 1, length-tension and mesh-check studies and without its tables (what a
     half-done run looks like, at half the cost of starting from nothing)."""
     done, _ = smoke
-    repo = tmp_path / "repo"
-    shutil.copytree(done, repo, symlinks=True, ignore=shutil.ignore_patterns("locks"))
+    repo = _copy_finished(done, tmp_path / "repo")
     runs = repo / "results" / "runs"
     for study in ("desmin", "sensitivity", "length-tension", "mesh"):
         shutil.rmtree(runs / study)
@@ -454,9 +458,7 @@ def test_kill_and_resume_gives_the_uninterrupted_results(smoke, tmp_path):
 
 
 def test_corrupt_run_file_is_named_in_the_aggregate_log(smoke, tmp_path):
-    repo = tmp_path / "repo"
-    shutil.copytree(smoke[0], repo, symlinks=True,
-                    ignore=shutil.ignore_patterns("figures", "report.html", "locks"))
+    repo = _copy_finished(smoke[0], tmp_path / "repo", "figures", "report.html")
     rel = "results/runs/passive/null/seed2.parquet"
     data = (repo / rel).read_bytes()
     (repo / rel).write_bytes(data[: len(data) // 3])  # e.g. a copy cut short

@@ -44,14 +44,15 @@ class CheckedConfig:
     targets: tuple[str, ...]
 
 
-def _check_targets(targets: tuple[str, ...], checked: dict[str, Any]) -> None:
-    if "global_sensitivity" in targets and not checked["global_study"].enabled:
+def _check_targets(checked: CheckedConfig) -> None:
+    targets = set(checked.targets)
+    if "global_sensitivity" in targets and not checked.global_study.enabled:
         raise DesignError("targets", "global_sensitivity is a target but global_sensitivity.enabled is false")
-    if {"scale", "scale_large"} & set(targets) and not checked["scale"].enabled:
+    if {"scale", "scale_large"} & targets and not checked.scale.enabled:
         raise DesignError("targets", "scale is a target but scale_study.enabled is false")
-    if "scale_large" in targets and not checked["scale"].large:
+    if "scale_large" in targets and not checked.scale.large:
         raise DesignError("targets", "scale_large is a target but scale_study.large is not given")
-    if "eccentric" in targets and not checked["eccentric"].enabled:
+    if "eccentric" in targets and not checked.eccentric.enabled:
         raise DesignError("targets", "eccentric is a target but eccentric_study.enabled is false")
 
 
@@ -69,11 +70,11 @@ def _check_colours(figures: Mapping[str, Any]) -> None:
 
 def check_config(config: Mapping[str, Any]) -> CheckedConfig:
     """Build every study of a schema-validated ``config`` (raises :class:`DesignError`)."""
-    checked = {"design": Design(config, runs_dir=RUNS_DIR),
-               "global_study": GlobalStudy(config, out_dir=GLOBAL_DIR),
-               "scale": ScaleStudy(config, out_dir=SCALE_DIR),
-               "eccentric": EccentricStudy(config, out_dir=ECCENTRIC_DIR)}
-    targets = tuple(config.get("targets", ["reproduction"]))
-    _check_targets(targets, checked)
+    checked = CheckedConfig(design=Design(config, runs_dir=RUNS_DIR),
+                            global_study=GlobalStudy(config, out_dir=GLOBAL_DIR),
+                            scale=ScaleStudy(config, out_dir=SCALE_DIR),
+                            eccentric=EccentricStudy(config, out_dir=ECCENTRIC_DIR),
+                            targets=tuple(config.get("targets", ["reproduction"])))
+    _check_targets(checked)
     _check_colours(config.get("figures") or {})
-    return CheckedConfig(targets=targets, **checked)
+    return checked

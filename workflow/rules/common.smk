@@ -18,7 +18,6 @@ import fiber.warmup
 from fiber.design import DesignError
 import fiber.global_sensitivity.calibration
 import fiber.workflow_config
-from fiber.workflow_config import check_config
 from fiber.params import FIG2_FIELDS
 
 RUNS_DIR = fiber.workflow_config.RUNS_DIR
@@ -40,7 +39,7 @@ def config_error(key, message):
 # ---------------------------------------------------------------- config checks
 # every study object, the targets and the figure colours (fiber.workflow_config)
 try:
-    CHECKED = check_config(config)
+    CHECKED = fiber.workflow_config.check_config(config)
 except DesignError as exc:
     config_error(exc.key, str(exc).split(": ", 1)[1])
 DESIGN = CHECKED.design
