@@ -36,13 +36,16 @@ WARM = textwrap.dedent("""
     import json, sys
     import fiber.warmup as w
     from fiber.linalg import multigrid
-    from fiber.solvers import implicit
+    from fiber.solvers import explicit, implicit
     def compiled():
-        return [len(implicit._advance.overloads), len(multigrid.mgpcg.overloads)]
+        return [len(implicit._advance.overloads), len(multigrid.mgpcg.overloads),
+                len(explicit._steps.overloads)]
+    w.compile_kernels(sparse=False, integrators=["default"])
+    default_only = compiled()
     w.compile_kernels(sparse=False)
     banded_only = compiled()
     w.compile_kernels()
-    print(json.dumps({"banded_only": banded_only, "all": compiled(),
+    print(json.dumps({"default_only": default_only, "banded_only": banded_only, "all": compiled(),
                       "postprocessing": sorted({"pandas", "pyarrow"} & set(sys.modules))}))
 """)
 
@@ -58,15 +61,29 @@ def _python(code, cache_dir):
 @pytest.mark.slow
 def test_after_the_warmup_no_simulation_compiles(tmp_path):
     """In a fresh numba cache: the warm-up imports neither pandas nor pyarrow, without the
-    sparse solvers it compiles none of their code, and afterwards
+    sparse solvers it compiles none of their code, for the default integrator alone none of the
+    paper scheme's, and afterwards
     simulations of every protocol, integrator, linear solver and geometry only load cached
     kernels: every package kernel they dispatch is a cache hit, none a miss (a kernel the
     warm-up did not compile would be a miss; in a cold cache all are, checked when this test
     was written, and left out since it costs a second full compile)."""
     warm = _python(WARM, tmp_path)
-    assert json.loads(warm) == {"banded_only": [1, 0], "all": [2, 1], "postprocessing": []}
+    assert json.loads(warm) == {"default_only": [1, 0, 0], "banded_only": [1, 0, 1],
+                                "all": [2, 1, 1], "postprocessing": []}
     after = json.loads(_python(CHECK, tmp_path))
     assert after["misses"] == {} and after["hits"] >= 5
+
+
+def test_an_unknown_integrator_is_refused_before_any_compile():
+    from fiber.warmup import compile_kernels
+    with pytest.raises(ValueError, match=r"integrators: \['rk4'\]; allowed: default, paper"):
+        compile_kernels(integrators=["rk4"])
+    with pytest.raises(ValueError, match="none given"):
+        compile_kernels(integrators=[])
+    done = subprocess.run([sys.executable, "-m", "fiber.warmup", "--integrator", "rk4"],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2 and "invalid choice: 'rk4'" in done.stderr
+    assert "Traceback" not in done.stderr
 
 
 def test_only_cross_sections_beyond_the_band_need_the_sparse_kernels():

@@ -7,13 +7,16 @@ the same integrators through the same phase loop (:func:`fiber.stepping.step_pha
 fibers, in a process that never imports pandas: the workflow runs it once, before any
 simulation (rule ``compile_kernels``), and every later job loads the cached machine code.
 
-    python -m fiber.warmup              # every path
-    python -m fiber.warmup --no-sparse  # not the sparse linear solvers (pcg, mg)
+    python -m fiber.warmup                      # every path
+    python -m fiber.warmup --no-sparse          # not the sparse linear solvers (pcg, mg)
+    python -m fiber.warmup --integrator default # only the default integrator's paths
 
 The default integrator's Newton loop is compiled once for the banded Cholesky and once for the
 sparse solvers, which only cross-sections beyond the band's rows use (``auto``,
 :func:`fiber.linalg.choose`): a design without them skips half the compile
-(:func:`needs_sparse`).
+(:func:`needs_sparse`). Likewise the paper scheme's step loop is compiled only for a design
+that runs it: the workflow names its config's ``integrator`` (the default integrator alone
+compiles in three quarters of the time both take).
 """
 
 from __future__ import annotations
@@ -49,12 +52,18 @@ def needs_sparse(params: Iterable[Params]) -> bool:
     return any(choose("auto", lattice_of(p).nrow) != "banded" for p in params)
 
 
-def compile_kernels(sparse: bool = True) -> float:
-    """Run every case of :data:`CASES` (and of :data:`SPARSE_CASES` with ``sparse``) on every
-    protocol kind, wild type and desmin null (one group of rows, and rows stepped apart), on
-    2 x 4 fibers; returns the seconds it took."""
+def compile_kernels(sparse: bool = True, integrators: Iterable[str] | None = None) -> float:
+    """Run every case of :data:`CASES` (and of :data:`SPARSE_CASES` with ``sparse``) whose
+    integrator is in ``integrators`` (None: all) on every protocol kind, wild type and desmin
+    null (one group of rows, and rows stepped apart), on 2 x 4 fibers; returns the seconds it
+    took."""
+    known = {name for name, _ in CASES}
+    chosen = known if integrators is None else set(integrators)
+    if not chosen or chosen - known:
+        raise ValueError(f"integrators: {sorted(chosen - known) or 'none given'}; allowed: "
+                         f"{', '.join(sorted(known))}")
     t0 = time.perf_counter()
-    cases = CASES + (SPARSE_CASES if sparse else ())
+    cases = [case for case in CASES + (SPARSE_CASES if sparse else ()) if case[0] in chosen]
     for geometry in ("planar", "hexagonal"):
         params = Params(geometry=geometry, **({"n_myofibrils": 7, "n_sarcomeres": 4}
                                               if geometry == "hexagonal" else TINY))
@@ -76,8 +85,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--no-sparse", action="store_true",
                         help="skip the sparse linear solvers (pcg, mg): for designs whose "
                              "cross-sections all fit the band")
+    parser.add_argument("--integrator", action="append", choices=[name for name, _ in CASES],
+                        help="compile only this integrator's paths (repeatable; default: all)")
     args = parser.parse_args(argv)
-    print(f"kernels ready in {compile_kernels(sparse=not args.no_sparse):.1f} s")
+    seconds = compile_kernels(sparse=not args.no_sparse, integrators=args.integrator)
+    print(f"kernels ready in {seconds:.1f} s")
 
 
 if __name__ == "__main__":

@@ -22,7 +22,11 @@ rule compile_kernels:
     conda:
         "../envs/fiber.yaml"
     params:
-        flags="" if SPARSE_KERNELS else "--no-sparse",
+        # only the paths the config's runs take: its integrator, and the sparse solvers if a
+        # run needs them
+        flags=" ".join(
+            [f"--integrator {DESIGN.integrator}"] + ([] if SPARSE_KERNELS else ["--no-sparse"])
+        ),
     shell:
         f"{shlex.quote(sys.executable)} -m fiber.warmup {{params.flags}} > {{log}} 2>&1"
 
