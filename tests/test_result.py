@@ -6,12 +6,13 @@ import stat
 from pathlib import Path
 
 import pandas as pd
+import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
 import fiber
 from fiber import aggregate
-from fiber.result import ResultFileError
+from fiber.result import _OPTIONAL_TABLES, TABLES, ResultFileError
 
 TINY = dict(n_myofibrils=3, n_sarcomeres=10)
 
@@ -30,6 +31,38 @@ def test_round_trip(result, tmp_path):
     assert back.params == result.params and back.protocol == result.protocol
     assert back.desmin == result.desmin and back.seed == 4
     assert back.summary == result.summary
+
+
+def _former_layout(result, path):
+    """The file as to_parquet wrote it before the tables were joined by Arrow: one pandas
+    concat, every column dictionary-encoded (x_um byte-stream split)."""
+    frames = [getattr(result, n).assign(table=n) for n in TABLES
+              if n not in _OPTIONAL_TABLES or len(getattr(result, n).columns)]
+    table = pa.Table.from_pandas(pd.concat(frames, ignore_index=True), preserve_index=False)
+    table = table.replace_schema_metadata({b"fiber": json.dumps(result.metadata()).encode()})
+    split = ["x_um"] if "x_um" in table.column_names else []
+    encoding = dict(use_byte_stream_split=split, use_dictionary=[
+        c for c in table.column_names if c not in split]) if split else {}
+    pq.write_table(table, path, compression="zstd", **encoding)
+    return path
+
+
+@pytest.mark.parametrize("protocol, options", [
+    (fiber.FixedEnd(activation_duration_s=0.05), {"record_positions": True}),
+    (fiber.PassiveStretch(sl_end_um=2.6), {}),
+    (fiber.Eccentric(n_contractions=2, rest_s=0.1), {}),
+])
+def test_files_of_the_former_layout_read_back_the_same(protocol, options, tmp_path):
+    """Every table (the optional ones included) of a file written now equals, dtype for dtype,
+    the same table of the file the former pandas-concat layout wrote, and the column order is the same."""
+    run = fiber.simulate(protocol, fiber.Params(**TINY), fiber.Desmin(), seed=2, **options)
+    new = fiber.read_result(run.to_parquet(tmp_path / "new.parquet"))
+    old = fiber.read_result(_former_layout(run, tmp_path / "old.parquet"))
+    for name in TABLES:
+        pd.testing.assert_frame_equal(getattr(new, name), getattr(old, name), check_exact=True)
+    assert len(new.positions) == len(run.positions) and (len(run.positions) > 0) == bool(options)
+    assert pq.read_schema(tmp_path / "new.parquet").names == pq.read_schema(
+        tmp_path / "old.parquet").names
 
 
 def test_metadata_carries_everything(result, tmp_path):
