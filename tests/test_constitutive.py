@@ -7,6 +7,7 @@ from fiber.constitutive import (
     desmin_extension,
     desmin_extension_curve,
     force_velocity,
+    force_velocity_w,
     length_tension,
     length_tension_curve,
     passive_tension,
@@ -52,6 +53,23 @@ def test_force_velocity_continuous_and_six_times_steeper_lengthening():
     v, h = 0.3 * VMAX, 1e-6
     fd = (force_velocity(v + h, VMAX, A, GMAX, KAPPA)[0] - force_velocity(v - h, VMAX, A, GMAX, KAPPA)[0]) / (2 * h)
     assert force_velocity(v, VMAX, A, GMAX, KAPPA)[1] == pytest.approx(fd, rel=1e-6)
+
+
+@pytest.mark.parametrize("w", [-0.95, -0.5, -0.1, -1e-4, 1e-4, 0.1, 0.5, 0.95])
+def test_force_velocity_in_reduced_velocity(w):
+    """The law in w = v / Vmax, as the CE solve evaluates it: the definitions of both branches
+    (Hill's hyperbola, M-2's lengthening hyperbola), its slope against a finite difference, and
+    force_velocity(v) = the same law at v / Vmax with dg/dv = (dg/dw) / Vmax."""
+    g, dg_dw = force_velocity_w(w, A, GMAX, KAPPA)
+    defined = ((1.0 + w) / (1.0 - w / A) if w < 0.0
+               else GMAX - (GMAX - 1.0) * (1.0 - w) / (1.0 + KAPPA * w))
+    assert g == pytest.approx(defined, rel=1e-14)
+    step = 1e-7
+    fd = (force_velocity_w(w + step, A, GMAX, KAPPA)[0]
+          - force_velocity_w(w - step, A, GMAX, KAPPA)[0]) / (2 * step)
+    assert dg_dw == pytest.approx(fd, rel=1e-6)
+    g_v, dg_dv = force_velocity(w * VMAX, VMAX, A, GMAX, KAPPA)
+    assert g_v == pytest.approx(g, rel=1e-14) and dg_dv * VMAX == pytest.approx(dg_dw, rel=1e-14)
 
 
 def test_lengthening_reaches_max_at_vmax():

@@ -35,18 +35,27 @@ def force_velocity(v_um_per_s, vmax, hill_a, g_max, kappa):
     g_max at Vmax (flat beyond) and whose slope at w = 0 is set through ``kappa`` to the
     lengthening slope ratio times the shortening slope (see :mod:`fiber.params`).
     """
-    w = v_um_per_s / vmax
+    g, dg_dw = force_velocity_w(v_um_per_s / vmax, hill_a, g_max, kappa)
+    return g, dg_dw / vmax
+
+
+@njit(**_JIT)
+def force_velocity_w(w, hill_a, g_max, kappa):
+    """:func:`force_velocity` of the reduced velocity w = v / Vmax: g(w) and dg/dw.
+
+    One division per call: the CE solve evaluates it in every Newton iteration, where each
+    division waits for the one before (docs/model.md N-2)."""
     if w >= 0.0:
         if w >= 1.0:
             return g_max, 0.0
-        d = 1.0 + kappa * w
-        return (g_max - (g_max - 1.0) * (1.0 - w) / d,
-                (g_max - 1.0) * (1.0 + kappa) / (d * d * vmax))
+        r = 1.0 / (1.0 + kappa * w)
+        return g_max - (g_max - 1.0) * (1.0 - w) * r, (g_max - 1.0) * (1.0 + kappa) * r * r
     u = -w
     if u >= 1.0:
         return 0.0, 0.0
-    den = 1.0 + u / hill_a
-    return (1.0 - u) / den, (1.0 + 1.0 / hill_a) / (vmax * den * den)
+    inv_a = 1.0 / hill_a  # loop-invariant where the CE solve inlines this
+    r = 1.0 / (1.0 + u * inv_a)
+    return (1.0 - u) * r, (1.0 + inv_a) * r * r
 
 
 @njit(**_JIT)
@@ -99,6 +108,9 @@ def solve_contractile(length_um, lce_hist, h_eff, p_act, s, pts, vals, vmax, hil
     lo = lce_hist - h_eff * vmax
     if p_act <= 0.0 or length_um <= lo:
         return length_um, 0.0, 0.0
+    # w = v / Vmax per um of CE lengthening over the step: a product in the Newton loop instead
+    # of two divisions (each waits for the one before; docs/model.md N-2)
+    w_per_um = 1.0 / (h_eff * vmax)
     hi = length_um
     if lo < lce_hist < hi:
         # The FV slope jumps at v = 0: find the branch first, then Newton is smooth on it.
@@ -110,7 +122,7 @@ def solve_contractile(length_um, lce_hist, h_eff, p_act, s, pts, vals, vmax, hil
     for k in range(pts.shape[0]):  # likewise at the kinks of the length-tension curve
         bp = pts[k]
         if lo < bp < hi:
-            g = force_velocity((bp - lce_hist) / h_eff, vmax, hill_a, g_max, kappa)[0]
+            g = force_velocity_w((bp - lce_hist) * w_per_um, hill_a, g_max, kappa)[0]
             if s * (length_um - bp) > p_act * vals[k] * g:
                 lo = bp
             else:
@@ -119,13 +131,13 @@ def solve_contractile(length_um, lce_hist, h_eff, p_act, s, pts, vals, vmax, hil
     d = -1.0  # the slope at x once Newton has converged there, else re-evaluated below
     for _ in range(100):
         lt, dlt = length_tension(x, pts, vals)
-        g, dg = force_velocity((x - lce_hist) / h_eff, vmax, hill_a, g_max, kappa)
+        g, dg_dw = force_velocity_w((x - lce_hist) * w_per_um, hill_a, g_max, kappa)
         res = s * (length_um - x) - p_act * lt * g
         if res > 0.0:
             lo = x
         else:
             hi = x
-        dres = s + p_act * (dlt * g + lt * dg / h_eff)  # = -dres/dx
+        dres = s + p_act * (dlt * g + lt * dg_dw * w_per_um)  # = -dres/dx
         if dres > 0.0:
             x_new = x + res / dres
             if abs(x_new - x) < 1e-12:
@@ -142,8 +154,8 @@ def solve_contractile(length_um, lce_hist, h_eff, p_act, s, pts, vals, vmax, hil
         x = 0.5 * (lo + hi)  # bisection keeps the root bracketed
     if d < 0.0:
         lt, dlt = length_tension(x, pts, vals)
-        g, dg = force_velocity((x - lce_hist) / h_eff, vmax, hill_a, g_max, kappa)
-        d = s + p_act * (dlt * g + lt * dg / h_eff)
+        g, dg_dw = force_velocity_w((x - lce_hist) * w_per_um, hill_a, g_max, kappa)
+        d = s + p_act * (dlt * g + lt * dg_dw * w_per_um)
     force = s * (length_um - x)
     if force <= 0.0:
         return length_um, 0.0, 0.0

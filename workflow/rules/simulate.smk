@@ -25,7 +25,8 @@ rule compile_kernels:
         # only the paths the config's runs take: its integrator, and the sparse solvers if a
         # run needs them
         flags=" ".join(
-            [f"--integrator {DESIGN.integrator}"] + ([] if SPARSE_KERNELS else ["--no-sparse"])
+            [f"--integrator {DESIGN.integrator}"]
+            + ([] if SPARSE_KERNELS else ["--no-sparse"])
         ),
     shell:
         f"{shlex.quote(sys.executable)} -m fiber.warmup {{params.flags}} > {{log}} 2>&1"
