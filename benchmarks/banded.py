@@ -11,11 +11,13 @@ bandwidth as a run-time value) and LAPACK's ``dpbtrf`` through scipy, each on a 
 the matrix, median of ``--repeats`` calls on one core. Prints one JSON line per method with
 microseconds per factor and the largest difference from the general loop's factor.
 
-Measured here (10 x 200, bandwidth 12, 2,412 unknowns, the other core busy): general 188-192
-us, cholesky 109-113 us with a factor bit-identical to the general loop's, dpbtrf 84 us (its
-copy of the matrix included) with a factor that differs by ~2e-13. dpbtrf is not used: its
-factor is not bit-identical to the loop's, and the compiled Newton loop would need a binding to
-scipy's Cython LAPACK to call it.
+Measured here (10 x 200, bandwidth 12, 2,412 unknowns, the other core idle): general 180 us,
+cholesky 85 us, dpbtrf 84 us (its copy of the matrix included). Since each column is scaled by
+the reciprocal of its pivot (one division per column, the factor keeping 1 / L[j, j] in place of
+the diagonal; docs/model.md N-7), the factor is bit-identical to the general loop's and to
+dpbtrf's, which scales the same way; before, with a division per band entry, cholesky took
+109 us and dpbtrf's factor differed from it by ~2e-13. dpbtrf is not used: the loop is as fast,
+and the compiled Newton loop would need a binding to scipy's Cython LAPACK to call it.
 """
 
 from __future__ import annotations
@@ -93,7 +95,8 @@ def main() -> None:
         out = ab0.copy()
         if name == "dpbtrf":
             factor, info = lapack.dpbtrf(ab0.T, lower=1)
-            out = factor.T
+            out = factor.T.copy()
+            out[:, 0] = 1.0 / out[:, 0]  # ours keeps 1 / L[j, j] in place of the diagonal
         else:
             fn(out)
         print(json.dumps(dict(method=name, mesh=args.mesh, unknowns=ab0.shape[0],

@@ -51,7 +51,9 @@ def test_banded_cholesky_and_solve_match_lapack(n, bw):
     width = factor.shape[0]
     np.testing.assert_array_equal(ab[:, width:], 0.0)  # diagonals beyond the matrix stay empty
     valid = np.arange(n)[:, None] + np.arange(width)[None, :] < n  # entries inside the matrix
-    np.testing.assert_allclose(ab[:, :width][valid], factor.T[valid], rtol=1e-12, atol=1e-13)
+    ours = ab[:, :width].copy()
+    ours[:, 0] = 1.0 / ours[:, 0]  # the factor keeps 1 / L[j, j] in place of the diagonal
+    np.testing.assert_allclose(ours[valid], factor.T[valid], rtol=1e-12, atol=1e-13)
     for k in range(3):
         b = rng.normal(size=n) * 10.0 ** k
         expected = solveh_banded(lapack_lower, b, lower=True)

@@ -1,7 +1,10 @@
 """Symmetric positive-definite banded systems: in-place Cholesky and solve (compiled).
 
 Storage is the transpose of LAPACK's lower band form, ``ab[i, d] = M[i + d, i]`` for
-``d = 0..bw``, so the inner loops run over contiguous memory. The nodal
+``d = 0..bw``, so the inner loops run over contiguous memory. The factor keeps L's band below
+the diagonal there and, in place of the diagonal, its reciprocal ``ab[j, 0] = 1 / L[j, j]``: one
+division per column instead of one per band entry, and none in the solve, whose substitutions
+then chain multiplications only (docs/model.md N-7). The nodal
 matrices of the mesh (viscosity / h plus stiffness) are SPD with bandwidth = rows per column,
 so factorisation costs n * bw^2 / 2 and needs no pivoting.
 """
@@ -50,10 +53,10 @@ def _full_columns(ab, stop, bw):
         d = ab[j, 0]
         if not d > 0.0:
             return j
-        d = np.sqrt(d)
-        ab[j, 0] = d
+        inv = 1.0 / np.sqrt(d)
+        ab[j, 0] = inv
         for i in range(1, bw + 1):
-            ab[j, i] /= d
+            ab[j, i] *= inv
         for k in range(1, bw + 1):
             lk = ab[j, k]
             for i in range(k, bw + 1):
@@ -73,11 +76,11 @@ def _last_columns(ab, start):
         d = ab[j, 0]
         if not d > 0.0:
             return j
-        d = np.sqrt(d)
-        ab[j, 0] = d
+        inv = 1.0 / np.sqrt(d)
+        ab[j, 0] = inv
         m = n - 1 - j
         for i in range(1, m + 1):
-            ab[j, i] /= d
+            ab[j, i] *= inv
         for k in range(1, m + 1):
             lk = ab[j, k]
             for i in range(k, m + 1):
@@ -90,7 +93,7 @@ def solve(ab, b):
     """Solve L L^T x = b in place in ``b`` with the factor from :func:`cholesky`."""
     n, bw = ab.shape[0], ab.shape[1] - 1
     for j in range(n):
-        b[j] /= ab[j, 0]
+        b[j] *= ab[j, 0]
         bj = b[j]
         for i in range(1, min(bw, n - 1 - j) + 1):
             b[j + i] -= ab[j, i] * bj
@@ -98,4 +101,4 @@ def solve(ab, b):
         s = b[j]
         for i in range(1, min(bw, n - 1 - j) + 1):
             s -= ab[j, i] * b[j + i]
-        b[j] = s / ab[j, 0]
+        b[j] = s * ab[j, 0]
