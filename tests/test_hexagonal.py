@@ -100,8 +100,14 @@ def test_hexagonal_placement_ranks_links_by_distance_from_the_ecm():
 
 # ---------------------------------------------------------------- planar unchanged
 @pytest.mark.parametrize("desmin, placement, stress, stagger", [
-    # values of the planar model since the banded factor keeps its pivots' reciprocals
-    # (docs/model.md N-7; 0.1 central: 250.96142645662812, -2.2e-12) and, before it, the CE solve
+    # values of the planar model since the CE solve stops at an update of 1e-10 um instead of
+    # 1e-12 (docs/model.md N-2): its tangent moves by ~1e-7 and with it Newton's path, so the
+    # results move within Newton's tolerance, by at most 2.1e-11 (stress) and 2.0e-10 (stagger);
+    # before (wt, null, 0.1 ecm, 0.1 central, 0.2 nearest_ecm): 262.70387400543063,
+    # 249.29213715302433, 251.49005943537537, 250.96142645608043, 257.21767390406814 kPa,
+    # staggers 0.045410077982501545, 0.14984666853802053, 0.11145717114969485,
+    # 0.1247072505895249, 0.23791568202812508; before, since the banded factor keeps its pivots'
+    # reciprocals (N-7; 0.1 central: 250.96142645662812, -2.2e-12) and, before it, the CE solve
     # evaluates the force-velocity law in the reduced velocity (N-2; 0.1 central:
     # 250.96142645582873, +3.2e-12; the others within 1e-12 both times); before, since
     # the banded factor got its fixed-bandwidth copy and the
@@ -113,11 +119,11 @@ def test_hexagonal_placement_ranks_links_by_distance_from_the_ecm():
     # 262.70448509753834, 249.29209998097525, 251.49100056719982, 250.96141849884833,
     # 257.21789134945567 kPa; before the cross-section became a lattice (commit 541f1bf) within
     # 3e-6 of those
-    ("wt", "random", 262.70387400543063, 0.045410077982501545),
-    ("null", "random", 249.29213715302433, 0.14984666853802053),
-    ("0.1", "ecm", 251.49005943537537, 0.11145717114969485),
-    ("0.1", "central", 250.96142645608043, 0.1247072505895249),
-    ("0.2", "nearest_ecm", 257.21767390406814, 0.23791568202812508),
+    ("wt", "random", 262.703874010923, 0.04541007797335675),
+    ("null", "random", 249.29213715567437, 0.14984666851517314),
+    ("0.1", "ecm", 251.49005943534578, 0.11145717114910571),
+    ("0.1", "central", 250.96142645618406, 0.12470725058368326),
+    ("0.2", "nearest_ecm", 257.217673905075, 0.23791568200965785),
 ])
 def test_planar_results_are_unchanged(desmin, placement, stress, stagger):
     r = fiber.simulate(fiber.FixedEnd(), fiber.Params(n_myofibrils=6, n_sarcomeres=40),

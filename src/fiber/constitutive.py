@@ -140,9 +140,11 @@ def solve_contractile(length_um, lce_hist, h_eff, p_act, s, pts, vals, vmax, hil
         dres = s + p_act * (dlt * g + lt * dg_dw * w_per_um)  # = -dres/dx
         if dres > 0.0:
             x_new = x + res / dres
-            if abs(x_new - x) < 1e-12:
-                # converged: the slope 1e-12 um away is the tangent (it only steers the
-                # nodal Newton), so the laws need not be evaluated once more
+            if abs(x_new - x) < 1e-10:
+                # converged: Newton's error after an update dx is ~c dx^2, c ~ 1e3 /um here, so
+                # after 1e-10 um it is below a length's round-off (4e-16 um; docs/model.md
+                # N-2); the slope 1e-10 um away is the tangent (relative error ~1e-7; it only
+                # steers the nodal Newton), so the laws need not be evaluated once more
                 x = x_new
                 d = dres
                 break
