@@ -3,8 +3,9 @@
 Every case runs as a whole process in a numba cache directory of its own (``NUMBA_CACHE_DIR``,
 empty unless the case says otherwise), so nothing a developer has cached counts:
 
-- ``warmup --no-sparse``: ``python -m fiber.warmup --no-sparse`` cold (the workflow's compile
-  job for a design without pcg or mg);
+- ``warmup --integrator default --no-sparse``: cold, the workflow's compile job for a design
+  of the default integrator without pcg or mg (the paper's config);
+- ``warmup --no-sparse``: ``python -m fiber.warmup --no-sparse`` cold (both integrators);
 - ``warmup``: ``python -m fiber.warmup`` cold (every path, as for the scale study);
 - ``fiber run (cold)``: ``fiber run fixed-end`` (10 x 200) cold: the first run after an install;
 - ``fiber run (warm)``: the same again in the cache the cold run left.
@@ -37,10 +38,12 @@ def _timed(cmd: list[str], cache: str, cwd: str) -> float:
 def measure() -> dict[str, float]:
     with tempfile.TemporaryDirectory() as tmp:  # a new, empty cache directory per case
         run = [FIBER, "run", "fixed-end", "--out", os.path.join(tmp, "run.parquet")]
+        warmup = [sys.executable, "-m", "fiber.warmup"]
         times = {
-            "warmup --no-sparse": _timed([sys.executable, "-m", "fiber.warmup", "--no-sparse"],
-                                         os.path.join(tmp, "a"), tmp),
-            "warmup": _timed([sys.executable, "-m", "fiber.warmup"], os.path.join(tmp, "b"), tmp),
+            "warmup --integrator default --no-sparse": _timed(
+                warmup + ["--integrator", "default", "--no-sparse"], os.path.join(tmp, "d"), tmp),
+            "warmup --no-sparse": _timed(warmup + ["--no-sparse"], os.path.join(tmp, "a"), tmp),
+            "warmup": _timed(warmup, os.path.join(tmp, "b"), tmp),
         }
         cache = os.path.join(tmp, "c")
         times["fiber run (cold)"] = _timed(run, cache, tmp)
@@ -56,7 +59,7 @@ def main() -> None:
     samples = [measure() for _ in range(args.repeats)]
     medians = {k: statistics.median(s[k] for s in samples) for k in samples[0]}
     for name, seconds in medians.items():
-        print(f"{name:22s} {seconds:6.1f} s")
+        print(f"{name:40s} {seconds:6.1f} s")
     if args.out:
         Path(args.out).write_text(json.dumps(medians, indent=1))
 
