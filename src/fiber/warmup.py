@@ -37,6 +37,7 @@ from .stepping import step_phases
 # specialization of the Newton loop, but mg has its own setup kernels.
 CASES = (("default", {"linear_solver": "banded"}), ("paper", {}))
 SPARSE_CASES = (("default", {"linear_solver": "pcg"}), ("default", {"linear_solver": "mg"}))
+INTEGRATOR_NAMES = tuple(dict.fromkeys(name for name, _ in CASES))  # what --integrator accepts
 TINY = dict(n_myofibrils=2, n_sarcomeres=4)
 
 
@@ -57,11 +58,11 @@ def compile_kernels(sparse: bool = True, integrators: Iterable[str] | None = Non
     integrator is in ``integrators`` (None: all) on every protocol kind, wild type and desmin
     null (one group of rows, and rows stepped apart), on 2 x 4 fibers; returns the seconds it
     took."""
-    known = {name for name, _ in CASES}
-    chosen = known if integrators is None else set(integrators)
-    if not chosen or chosen - known:
-        raise ValueError(f"integrators: {sorted(chosen - known) or 'none given'}; allowed: "
-                         f"{', '.join(sorted(known))}")
+    chosen = set(INTEGRATOR_NAMES if integrators is None else integrators)
+    unknown = sorted(chosen - set(INTEGRATOR_NAMES))
+    if not chosen or unknown:
+        raise ValueError(f"integrators: {unknown or 'none given'}; allowed: "
+                         f"{', '.join(INTEGRATOR_NAMES)}")
     t0 = time.perf_counter()
     cases = [case for case in CASES + (SPARSE_CASES if sparse else ()) if case[0] in chosen]
     for geometry in ("planar", "hexagonal"):
@@ -85,7 +86,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--no-sparse", action="store_true",
                         help="skip the sparse linear solvers (pcg, mg): for designs whose "
                              "cross-sections all fit the band")
-    parser.add_argument("--integrator", action="append", choices=[name for name, _ in CASES],
+    parser.add_argument("--integrator", action="append", choices=INTEGRATOR_NAMES,
                         help="compile only this integrator's paths (repeatable; default: all)")
     args = parser.parse_args(argv)
     seconds = compile_kernels(sparse=not args.no_sparse, integrators=args.integrator)
