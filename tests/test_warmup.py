@@ -32,11 +32,23 @@ CHECK = textwrap.dedent("""
 
 # The banded warm-up compiles one specialization of the Newton loop and no sparse solver;
 # the full one adds the sparse specialization (pcg and mg).
+# It also records what else numba compiles on the way: no kernel may format an error message,
+# whose string code costs seconds of every cold compile (fiber.kernels.copy_into).
 WARM = textwrap.dedent("""
     import json, sys
+    from numba.core import event
     import fiber.warmup as w
     from fiber.linalg import multigrid
     from fiber.solvers import explicit, implicit
+    compiled_by_numba = set()
+    class Record(event.Listener):
+        def on_start(self, ev):
+            pass
+        def on_end(self, ev):
+            f = getattr(ev.data.get("dispatcher"), "py_func", None)
+            if f is not None:
+                compiled_by_numba.add(f.__module__ + "." + f.__qualname__)
+    event.register("numba:compile", Record())
     def compiled():
         return [len(implicit._advance.overloads), len(multigrid.mgpcg.overloads),
                 len(explicit._steps.overloads)]
@@ -46,7 +58,9 @@ WARM = textwrap.dedent("""
     banded_only = compiled()
     w.compile_kernels()
     print(json.dumps({"default_only": default_only, "banded_only": banded_only, "all": compiled(),
-                      "postprocessing": sorted({"pandas", "pyarrow"} & set(sys.modules))}))
+                      "postprocessing": sorted({"pandas", "pyarrow"} & set(sys.modules)),
+                      "string_code": sorted(name for name in compiled_by_numba
+                                            if "shape_context" in name or ".unicode." in name)}))
 """)
 
 
@@ -62,14 +76,14 @@ def _python(code, cache_dir):
 def test_after_the_warmup_no_simulation_compiles(tmp_path):
     """In a fresh numba cache: the warm-up imports neither pandas nor pyarrow, without the
     sparse solvers it compiles none of their code, for the default integrator alone none of the
-    paper scheme's, and afterwards
+    paper scheme's, no kernel of any path compiles string formatting, and afterwards
     simulations of every protocol, integrator, linear solver and geometry only load cached
     kernels: every package kernel they dispatch is a cache hit, none a miss (a kernel the
     warm-up did not compile would be a miss; in a cold cache all are, checked when this test
     was written, and left out since it costs a second full compile)."""
     warm = _python(WARM, tmp_path)
     assert json.loads(warm) == {"default_only": [1, 0, 0], "banded_only": [1, 0, 1],
-                                "all": [2, 1, 1], "postprocessing": []}
+                                "all": [2, 1, 1], "postprocessing": [], "string_code": []}
     after = json.loads(_python(CHECK, tmp_path))
     assert after["misses"] == {} and after["hits"] >= 5
 

@@ -106,7 +106,8 @@ def pcg(ab, lk, la, lb, nrow, b, work, rtol, max_iter):
     if bnorm == 0.0:
         return 0
     target = rtol * rtol * bnorm
-    z[:] = r
+    for i in range(n):  # not z[:] = r: see fiber.kernels.copy_into
+        z[i] = r[i]
     solve_rows(d, sub, nrow, z)
     rz = 0.0
     for i in range(n):

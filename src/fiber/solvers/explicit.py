@@ -15,6 +15,7 @@ from numba import njit
 
 from ..errors import ParameterError
 from ..kernels import (
+    copy_into,
     damping_matrix,
     drive,
     elastic_forces,
@@ -48,7 +49,7 @@ def _steps(x, lce, t, n, dt, chol, grips0, gv, t0, t_on, t_off, mesh, work, lce_
         x += dt * work
         t += dt
         p_act = drive(t, t_on, t_off, mesh.p0, mesh.tau_act, mesh.tau_relax)
-        lce_old[:] = lce
+        copy_into(lce, lce_old)
         update_contractile(x, lce_old, dt, p_act, mesh, lce)
         bad = first_bad_length(x, mesh, MIN_LENGTH_UM, MAX_LENGTH_UM)
         if bad < 0:

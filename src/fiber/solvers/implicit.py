@@ -23,6 +23,7 @@ from ..errors import ParameterError
 from ..kernels import (
     advance_contractile,
     assemble_implicit,
+    copy_into,
     drive,
     first_bad_contractile,
     first_bad_length,
@@ -247,8 +248,8 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
         t_new = t_n + step
         order = 1 if nh < 3 else 2
         if order == 1:
-            x_hist[:] = hx[nh - 1]
-            lce_hist[:] = hl[nh - 1]
+            copy_into(hx[nh - 1], x_hist)
+            copy_into(hl[nh - 1], lce_hist)
             h_eff = step
             for i in range(2):
                 g_hist[i] = grips0[i] + gv[i] * (t_n - t0)
@@ -311,7 +312,9 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
             bad = first_bad_contractile(lce, mesh)
         if bad >= 0:
             fail[0], fail[1], fail[2] = t_new, bad, 0
-            ht[nh - 1], hx[nh - 1], hl[nh - 1] = t_new, x, lce  # for the error message
+            ht[nh - 1] = t_new  # for the error message
+            copy_into(x, hx[nh - 1])
+            copy_into(lce, hl[nh - 1])
             return nh, h, BAD_STATE
         for i in range(n):
             vel[i] = (x[i] - x_hist[i]) / h_eff
@@ -327,12 +330,12 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
         if nh == 3:  # drop the oldest point
             for k in range(2):
                 ht[k] = ht[k + 1]
-                hx[k] = hx[k + 1]
-                hl[k] = hl[k + 1]
+                copy_into(hx[k + 1], hx[k])
+                copy_into(hl[k + 1], hl[k])
             nh = 2
         ht[nh] = t_new
-        hx[nh] = x
-        hl[nh] = lce
+        copy_into(x, hx[nh])
+        copy_into(lce, hl[nh])
         nh += 1
         stats[0] += 1
         growth = 2.0 if err == 0.0 else min(2.0, max(0.2, 0.9 * err ** (-1.0 / (order + 1))))
