@@ -69,34 +69,6 @@ def test_pop_factor_applies_only_while_a_sarcomere_pops():
             run(3.6, bad)
 
 
-def test_while_popping_only_differential_ce_lengths_bound_the_step():
-    """A CE on the flat eccentric branch (lengthening at Vmax or faster), shortening at Vmax or
-    faster, beyond the length-tension curve or without activation has a length that is an
-    algebraic function of its sarcomere's, so while a sarcomere pops its error estimate is left
-    out of the step control (docs/model.md N-3); the largest of the others counts, NaN still
-    stops the step."""
-    from fiber.mesh import build_fiber
-    from fiber.solvers.implicit import _largest_differential
-
-    mesh = build_fiber(TINY, fiber.Desmin(), 1, 2.5)[0]
-    h, vmax = 1e-3, mesh.vmax
-    n = int((mesh.ce_row >= 0).sum()) * mesh.n_elem
-    hist = np.full(n, 3.0)
-    lce = hist + 0.5 * vmax * h  # every CE lengthening at Vmax / 2: all differential
-    dl = np.linspace(1.0, 2.0, n)
-    assert _largest_differential(dl, lce, hist, h, 1.0, mesh) == (2.0, n - 1)
-    lce[n - 1] = hist[n - 1] + 1.01 * vmax * h  # on the flat branch
-    lce[n - 2] = hist[n - 2] - 1.5 * vmax * h  # shortening faster than Vmax
-    hist[n - 3] = mesh.lt_x[-1] + 0.01  # beyond overlap, lengthening at Vmax / 2
-    lce[n - 3] = hist[n - 3] + 0.5 * vmax * h
-    big, at = _largest_differential(dl, lce, hist, h, 1.0, mesh)
-    assert at == n - 4 and big == dl[n - 4]
-    assert _largest_differential(dl, lce, hist, h, 0.0, mesh) == (0.0, -1)  # not activated
-    dl[n - 1] = np.nan
-    big, at = _largest_differential(dl, lce, hist, h, 1.0, mesh)
-    assert np.isnan(big) and at == n - 1
-
-
 def test_paper_scheme_refuses_unstable_steps():
     with pytest.raises(fiber.ParameterError, match="dt_s"):
         fiber.simulate(QUICK, TINY, fiber.Desmin(), seed=0, integrator="paper", dt_s=2e-3)

@@ -190,35 +190,6 @@ def _largest(v):
 
 
 @njit(cache=True, nogil=True)
-def _largest_differential(dl, lce, lce_hist, h, p_act, mesh):
-    """:func:`_largest` over the CEs whose length is a differential variable at the new point.
-
-    A CE on the flat eccentric branch (lengthening at Vmax or faster), shortening at Vmax or
-    faster, beyond the length-tension curve's ends or without active capacity has a length
-    that is an algebraic function of its sarcomere's at that instant (its force does not
-    depend on its velocity), so its error is the nodes' error, which is tested, and not a
-    truncation error of its own (docs/model.md N-3). NaN still wins.
-    """
-    big = 0.0
-    at = -1
-    vmax = mesh.vmax
-    first, last = mesh.lt_x[0], mesh.lt_x[-1]
-    for q in range(dl.shape[0]):
-        a = abs(dl[q])
-        if a != a:
-            return a, q
-        if a <= big and at >= 0:
-            continue
-        w = (lce[q] - lce_hist[q]) / (h * vmax)
-        if (p_act * mesh.ce_capacity[q] <= 0.0 or w >= 1.0 or w <= -1.0 or lce[q] <= first
-                or lce[q] >= last):
-            continue
-        big = a
-        at = q
-    return big, at
-
-
-@njit(cache=True, nogil=True)
 def _ce_node(q, mesh):
     """Flat index of the node right of the element of CE ``q`` (CE order: row, element)."""
     row = 0
@@ -244,8 +215,8 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
     Returns ``(nh, h, code)``: ``DONE``, or ``UNDERFLOW`` /
     ``BAD_STATE`` with ``fail = (time, node, reason)`` of the attempt that stops the run.
     While a sarcomere pops (``popping[0]``: over the last accepted step some active CE
-    lengthened faster than Vmax) both tolerances are multiplied by ``pop_factor`` and only the
-    CE lengths that are differential at the new point are tested (docs/model.md N-3).
+    lengthened faster than Vmax) both tolerances are multiplied by ``pop_factor``
+    (docs/model.md N-3).
     """
     n = hx.shape[1]
     n_ce = hl.shape[1]
@@ -321,10 +292,7 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
             else:  # BDF2: LTE = h_eff * h (h + h_prev) / 6 * y''' = h_eff h (h + h_prev) DD3
                 scale = h_eff * step * (t_new - ht[nh - 2])
             ex, ix = _largest(dx)
-            if tight != 1.0:
-                el, il = _largest_differential(dl, lce, lce_hist, h_eff, p_act, mesh)
-            else:
-                el, il = _largest(dl)
+            el, il = _largest(dl)
             err = scale * max(ex, el) / (atol * tight)
             if not err <= 1.0:  # NaN too
                 accepted = False
@@ -396,10 +364,7 @@ class ImplicitIntegrator(Integrator):
     instead of ~100 steps: a wild-type run at 3.4 um takes 2.5x fewer steps and its stress
     agrees with the paper scheme over 20 seeds as well as at 1 (docs/model.md N-3); runs in
     which nothing pops are the same bit for bit at any factor. Below 1 it tightens them, for
-    studies of single pops. While a sarcomere pops, the CE lengths that are algebraic at the
-    new point (flat eccentric branch, beyond the length-tension curve) are left out of the error
-    test: their error is their sarcomere's (:func:`_largest_differential`). At 1 none of this
-    pop handling applies. ``n_popping_steps`` counts the steps taken at the pop tolerances.
+    studies of single pops. ``n_popping_steps`` counts the steps taken at the pop tolerances.
     """
 
     name = "default"
