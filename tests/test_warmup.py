@@ -33,7 +33,7 @@ CHECK = textwrap.dedent("""
 # The banded warm-up compiles one specialization of the Newton loop and no sparse solver;
 # the full one adds the sparse specialization (pcg and mg).
 # It also records what else numba compiles on the way: no kernel may format an error message,
-# whose string code costs seconds of every cold compile (fiber.kernels.copy_into).
+# whose string code costs seconds of every cold compile (fiber.linalg.vectors.copy_into).
 WARM = textwrap.dedent("""
     import json, sys
     from numba.core import event

@@ -213,15 +213,6 @@ def grip_terms(mesh, dt, grip_velocity, res):
 
 
 @njit(**_JIT)
-def copy_into(src, dst):
-    """``dst[:] = src`` as a loop. Numba compiles an assignment of an array to a slice with a
-    shape-mismatch error whose message it formats, ~2.5 s of every cold compile of the step
-    loops (docs/pipeline.md); the compiled loops copy with this instead."""
-    for i in range(dst.shape[0]):
-        dst[i] = src[i]
-
-
-@njit(**_JIT)
 def first_non_finite(v):
     """Index of the first entry of ``v`` that is NaN or infinite, or -1."""
     for i in range(v.shape[0]):

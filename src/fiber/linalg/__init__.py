@@ -11,7 +11,8 @@
   100-row sheet). As fast as ``pcg`` from 85 rows on and much faster beyond, so ``auto``
   takes it above the band's range; ``pcg`` stays available.
 
-:func:`choose` picks one by size (docs/model.md N-7).
+:mod:`.vectors` holds the copy the compiled loops share. :func:`choose` picks a solver by size
+(docs/model.md N-7).
 """
 
 from __future__ import annotations

@@ -37,6 +37,7 @@ from numba import njit
 
 from .banded import cholesky, solve
 from .sparse import NOT_CONVERGED, NOT_SPD
+from .vectors import copy_into
 
 _JIT = dict(cache=True, nogil=True)
 
@@ -263,9 +264,8 @@ def setup(ab, lk, H):
     n0 = ab.shape[0]
     ncol = n0 // H.nrows[0]
     omega = H.par[0]
-    for i in range(n0):  # not H.ab[:n0] = ab: see fiber.kernels.copy_into
-        for j in range(ab.shape[1]):
-            H.ab[i, j] = ab[i, j]
+    for i in range(n0):
+        copy_into(ab[i], H.ab[i])
     for k in range(lk.shape[0]):
         H.lk[k] = lk[H.perm[k]]
     for lev in range(nl - 1):
@@ -353,8 +353,7 @@ def vcycle(H, r, z):
     s, e = H.noff[nl - 1], H.noff[nl]
     xc, bc = _vectors(H, nl - 1, r, z)
     if H.cb.shape[0]:
-        for i in range(xc.shape[0]):  # not xc[:] = bc: see fiber.kernels.copy_into
-            xc[i] = bc[i]
+        copy_into(bc, xc)
         solve(H.cb, xc)
     else:
         _apply(H.d[s:e], H.sub[s:e], H.nrows[nl - 1], bc, xc)

@@ -15,6 +15,8 @@ from __future__ import annotations
 
 from numba import njit
 
+from .vectors import copy_into
+
 _JIT = dict(cache=True, nogil=True)
 
 # pcg's outcome besides an iteration count >= 0
@@ -106,8 +108,7 @@ def pcg(ab, lk, la, lb, nrow, b, work, rtol, max_iter):
     if bnorm == 0.0:
         return 0
     target = rtol * rtol * bnorm
-    for i in range(n):  # not z[:] = r: see fiber.kernels.copy_into
-        z[i] = r[i]
+    copy_into(r, z)
     solve_rows(d, sub, nrow, z)
     rz = 0.0
     for i in range(n):

@@ -15,7 +15,6 @@ from numba import njit
 
 from ..errors import ParameterError
 from ..kernels import (
-    copy_into,
     damping_matrix,
     drive,
     elastic_forces,
@@ -26,6 +25,7 @@ from ..kernels import (
     update_contractile,
 )
 from ..linalg.banded import cholesky, solve
+from ..linalg.vectors import copy_into
 from .base import MAX_LENGTH_UM, MIN_LENGTH_UM, Integrator
 
 BAD_FORCE, BAD_STATE = 1, 2  # what stopped _steps

@@ -23,7 +23,6 @@ from ..errors import ParameterError
 from ..kernels import (
     advance_contractile,
     assemble_implicit,
-    copy_into,
     drive,
     first_bad_contractile,
     first_bad_length,
@@ -33,6 +32,7 @@ from ..linalg import choose, multigrid
 from ..linalg.banded import cholesky, solve
 from ..linalg.sparse import NOT_SPD as PCG_NOT_SPD
 from ..linalg.sparse import pcg
+from ..linalg.vectors import copy_into
 from .base import MAX_LENGTH_UM, MIN_LENGTH_UM, Integrator
 
 MIN_STEP_S = 1e-12  # a step this small after rejections means the state cannot be continued
