@@ -1,5 +1,5 @@
-"""The banded Cholesky factor of one Newton matrix: the paper sheet's fixed-bandwidth loop
-against the general one, on the same matrix.
+"""The banded Cholesky factor and solve of one Newton matrix: the paper sheet's fixed-bandwidth
+loops against the general ones, on the same matrix.
 
     python benchmarks/banded.py [--mesh 10x200] [--repeats 2000]
 
@@ -18,6 +18,9 @@ the diagonal; docs/model.md N-7), the factor is bit-identical to the general loo
 dpbtrf's, which scales the same way; before, with a division per band entry, cholesky took
 109 us and dpbtrf's factor differed from it by ~2e-13. dpbtrf is not used: the loop is as fast,
 and the compiled Newton loop would need a binding to scipy's Cython LAPACK to call it.
+
+The solve (forward and back substitution with that factor, on a random right-hand side) is timed
+the same way against its general loop: 47 us against 62-78 us (two runs), bit-identical.
 """
 
 from __future__ import annotations
@@ -36,7 +39,7 @@ from scipy.linalg import lapack  # noqa: E402
 
 import fiber  # noqa: E402
 from fiber.kernels import assemble_implicit  # noqa: E402
-from fiber.linalg.banded import _full_columns, _last_columns, cholesky  # noqa: E402
+from fiber.linalg.banded import _full_columns, _last_columns, cholesky, solve  # noqa: E402
 from fiber.mesh import build, lattice_of  # noqa: E402
 
 
@@ -64,6 +67,22 @@ def _general(ab):
     full = max(0, n - bw)
     if _full_columns(ab, full, bw) < 0:
         _last_columns(ab, full)
+
+
+@njit
+def _general_solve(ab, b):
+    """solve() with the bandwidth a run-time value throughout: the general loop."""
+    n, bw = ab.shape[0], ab.shape[1] - 1
+    for j in range(n):
+        b[j] *= ab[j, 0]
+        bj = b[j]
+        for i in range(1, min(bw, n - 1 - j) + 1):
+            b[j + i] -= ab[j, i] * bj
+    for j in range(n - 1, -1, -1):
+        s = b[j]
+        for i in range(1, min(bw, n - 1 - j) + 1):
+            s -= ab[j, i] * b[j + i]
+        b[j] = s * ab[j, 0]
 
 
 def _dpbtrf(ab):
@@ -102,6 +121,16 @@ def main() -> None:
         print(json.dumps(dict(method=name, mesh=args.mesh, unknowns=ab0.shape[0],
                               bandwidth=ab0.shape[1] - 1, us=round(_time(fn, ab0, args.repeats), 1),
                               max_diff=float(np.abs(out - reference).max()))))
+    rhs = np.random.default_rng(1).normal(size=ab0.shape[0])
+    expected = rhs.copy()
+    _general_solve(reference, expected)
+    for name, fn in (("solve (general)", _general_solve), ("solve", solve)):
+        out = rhs.copy()
+        fn(reference, out)
+        print(json.dumps(dict(method=name, mesh=args.mesh, unknowns=ab0.shape[0],
+                              bandwidth=ab0.shape[1] - 1,
+                              us=round(_time(lambda b, fn=fn: fn(reference, b), rhs, args.repeats), 1),
+                              max_diff=float(np.abs(out - expected).max()))))
 
 
 if __name__ == "__main__":

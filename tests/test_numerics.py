@@ -64,15 +64,20 @@ def test_banded_cholesky_and_solve_match_lapack(n, bw):
 
 
 @pytest.mark.parametrize("n", [30, 200])
-def test_the_paper_bandwidth_factor_is_the_general_loop_bit_for_bit(n):
-    """Bandwidth 12 (the paper's sheet) runs a copy compiled with the width as a constant; the
-    same matrix stored with one more (empty) diagonal takes the general loop."""
+def test_the_paper_bandwidth_factor_and_solve_are_the_general_loops_bit_for_bit(n):
+    """Bandwidth 12 (the paper's sheet) runs copies compiled with the width as a constant; the
+    same matrix stored with one more (empty) diagonal takes the general loops."""
     rng = np.random.default_rng(n)
     m = _random_banded_spd(n, PAPER_BANDWIDTH, rng)
     fixed, general = _to_ours(m, PAPER_BANDWIDTH), _to_ours(m, PAPER_BANDWIDTH + 1)
     assert cholesky(fixed) == cholesky(general) == -1
     np.testing.assert_array_equal(fixed, general[:, :-1])
     np.testing.assert_array_equal(general[:, -1], 0.0)
+    b = rng.normal(size=n)
+    x_fixed, x_general = b.copy(), b.copy()
+    solve(fixed, x_fixed)
+    solve(general, x_general)
+    np.testing.assert_array_equal(x_fixed, x_general)
 
 
 @pytest.mark.parametrize("bw", [3, PAPER_BANDWIDTH])

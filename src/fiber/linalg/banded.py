@@ -90,15 +90,49 @@ def _last_columns(ab, start):
 
 @njit(cache=True, nogil=True)
 def solve(ab, b):
-    """Solve L L^T x = b in place in ``b`` with the factor from :func:`cholesky`."""
+    """Solve L L^T x = b in place in ``b`` with the factor from :func:`cholesky`.
+
+    Like the factor, the columns with a whole band run through loops compiled with the paper's
+    bandwidth as a constant, the cut columns at the end apart (the same operations in the
+    same order: bit-identical to one general loop; 45 instead of 62 us at 10 x 200,
+    benchmarks/banded.py)."""
     n, bw = ab.shape[0], ab.shape[1] - 1
-    for j in range(n):
+    full = max(0, n - bw)
+    if bw == PAPER_BANDWIDTH:
+        _forward(ab, b, full, PAPER_BANDWIDTH)
+    else:
+        _forward(ab, b, full, bw)
+    for j in range(full, n):
         b[j] *= ab[j, 0]
         bj = b[j]
-        for i in range(1, min(bw, n - 1 - j) + 1):
+        for i in range(1, n - j):
             b[j + i] -= ab[j, i] * bj
-    for j in range(n - 1, -1, -1):
+    for j in range(n - 1, full - 1, -1):
         s = b[j]
-        for i in range(1, min(bw, n - 1 - j) + 1):
+        for i in range(1, n - j):
+            s -= ab[j, i] * b[j + i]
+        b[j] = s * ab[j, 0]
+    if bw == PAPER_BANDWIDTH:
+        _backward(ab, b, full, PAPER_BANDWIDTH)
+    else:
+        _backward(ab, b, full, bw)
+
+
+@njit(cache=True, nogil=True)
+def _forward(ab, b, stop, bw):
+    """Forward substitution through columns 0..stop-1 (each with ``bw`` entries below)."""
+    for j in range(stop):
+        b[j] *= ab[j, 0]
+        bj = b[j]
+        for i in range(1, bw + 1):
+            b[j + i] -= ab[j, i] * bj
+
+
+@njit(cache=True, nogil=True)
+def _backward(ab, b, stop, bw):
+    """Back substitution through columns stop-1..0 (each with ``bw`` entries below)."""
+    for j in range(stop - 1, -1, -1):
+        s = b[j]
+        for i in range(1, bw + 1):
             s -= ab[j, i] * b[j + i]
         b[j] = s * ab[j, 0]
