@@ -20,7 +20,7 @@ dpbtrf's, which scales the same way; before, with a division per band entry, cho
 and the compiled Newton loop would need a binding to scipy's Cython LAPACK to call it.
 
 The solve (forward and back substitution with that factor, on a random right-hand side) is timed
-the same way against its general loop: 47 us against 62-78 us (two runs), bit-identical.
+the same way against its general loop: 45-48 us against 62-65 us (two runs), bit-identical.
 """
 
 from __future__ import annotations
