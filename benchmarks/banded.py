@@ -20,7 +20,8 @@ dpbtrf's, which scales the same way; before, with a division per band entry, cho
 and the compiled Newton loop would need a binding to scipy's Cython LAPACK to call it.
 
 The solve (forward and back substitution with that factor, on a random right-hand side) is timed
-the same way against its general loop: 45-48 us against 62-65 us (two runs), bit-identical.
+the same way against its general loops (the same split, the bandwidth a run-time value): 44-48 us
+against 61-65 us (four runs), bit-identical.
 """
 
 from __future__ import annotations
@@ -39,7 +40,16 @@ from scipy.linalg import lapack  # noqa: E402
 
 import fiber  # noqa: E402
 from fiber.kernels import assemble_implicit  # noqa: E402
-from fiber.linalg.banded import _full_columns, _last_columns, cholesky, solve  # noqa: E402
+from fiber.linalg.banded import (  # noqa: E402
+    _backward,
+    _forward,
+    _full_columns,
+    _last_backward,
+    _last_columns,
+    _last_forward,
+    cholesky,
+    solve,
+)
 from fiber.mesh import build, lattice_of  # noqa: E402
 
 
@@ -71,18 +81,13 @@ def _general(ab):
 
 @njit
 def _general_solve(ab, b):
-    """solve() with the bandwidth a run-time value throughout: the general loop."""
+    """solve() with the bandwidth a run-time value throughout: the general loops."""
     n, bw = ab.shape[0], ab.shape[1] - 1
-    for j in range(n):
-        b[j] *= ab[j, 0]
-        bj = b[j]
-        for i in range(1, min(bw, n - 1 - j) + 1):
-            b[j + i] -= ab[j, i] * bj
-    for j in range(n - 1, -1, -1):
-        s = b[j]
-        for i in range(1, min(bw, n - 1 - j) + 1):
-            s -= ab[j, i] * b[j + i]
-        b[j] = s * ab[j, 0]
+    full = max(0, n - bw)
+    _forward(ab, b, full, bw)
+    _last_forward(ab, b, full)
+    _last_backward(ab, b, full)
+    _backward(ab, b, full, bw)
 
 
 def _dpbtrf(ab):

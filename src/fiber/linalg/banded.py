@@ -92,26 +92,18 @@ def _last_columns(ab, start):
 def solve(ab, b):
     """Solve L L^T x = b in place in ``b`` with the factor from :func:`cholesky`.
 
-    Like the factor, the columns with a whole band run through loops compiled with the paper's
-    bandwidth as a constant, the cut columns at the end apart (the same operations in the
-    same order: bit-identical to one general loop; 45 instead of 62 us at 10 x 200,
-    benchmarks/banded.py)."""
+    Split like the factor: the columns with a whole band run through loops compiled with the
+    paper's bandwidth as a constant, the columns cut by the matrix end apart (the same
+    operations in the same order: bit-identical to one general loop; 45 instead of 62 us at
+    10 x 200, benchmarks/banded.py)."""
     n, bw = ab.shape[0], ab.shape[1] - 1
     full = max(0, n - bw)
     if bw == PAPER_BANDWIDTH:
         _forward(ab, b, full, PAPER_BANDWIDTH)
     else:
         _forward(ab, b, full, bw)
-    for j in range(full, n):
-        b[j] *= ab[j, 0]
-        bj = b[j]
-        for i in range(1, n - j):
-            b[j + i] -= ab[j, i] * bj
-    for j in range(n - 1, full - 1, -1):
-        s = b[j]
-        for i in range(1, n - j):
-            s -= ab[j, i] * b[j + i]
-        b[j] = s * ab[j, 0]
+    _last_forward(ab, b, full)
+    _last_backward(ab, b, full)
     if bw == PAPER_BANDWIDTH:
         _backward(ab, b, full, PAPER_BANDWIDTH)
     else:
@@ -126,6 +118,28 @@ def _forward(ab, b, stop, bw):
         bj = b[j]
         for i in range(1, bw + 1):
             b[j + i] -= ab[j, i] * bj
+
+
+@njit(cache=True, nogil=True)
+def _last_forward(ab, b, start):
+    """:func:`_forward` through columns start..n-1, whose band the matrix end cuts."""
+    n = ab.shape[0]
+    for j in range(start, n):
+        b[j] *= ab[j, 0]
+        bj = b[j]
+        for i in range(1, n - j):
+            b[j + i] -= ab[j, i] * bj
+
+
+@njit(cache=True, nogil=True)
+def _last_backward(ab, b, start):
+    """:func:`_backward` through columns n-1..start, whose band the matrix end cuts."""
+    n = ab.shape[0]
+    for j in range(n - 1, start - 1, -1):
+        s = b[j]
+        for i in range(1, n - j):
+            s -= ab[j, i] * b[j + i]
+        b[j] = s * ab[j, 0]
 
 
 @njit(cache=True, nogil=True)
