@@ -135,3 +135,20 @@ def test_null_deficit_is_load_sharing_with_the_ecm():
     assert abs(total) < 0.02
     end_sl = {d: r.sarcomeres.query("sarcomere in (1, 200)").sl_final_um.mean() for d, r in runs.items()}
     assert end_sl["null"] < end_sl["wt"] - 0.05
+
+
+@pytest.mark.parametrize("geometry", ["planar", "hexagonal"])
+def test_probe_reads_what_the_observables_read_bit_for_bit(geometry):
+    # the recorder reads a run through obs.Probe (its row indices worked out once): the same
+    # numbers, to the bit, as the functions a user calls, on a perturbed state
+    params = fiber.Params(geometry=geometry, n_myofibrils=7 if geometry == "hexagonal" else 4,
+                          n_sarcomeres=12)
+    lattice = fiber.mesh.lattice_of(params)
+    mesh, init, _ = fiber.mesh.build_fiber(params, fiber.Desmin(), 3, 2.4, lattice)
+    x = init.state(params.n_myofibrils)[0] + np.random.default_rng(1).normal(0.0, 0.05, mesh.nrow * 13)
+    probe = obs.Probe(mesh, lattice.neighbours)
+    assert probe.mean_sl(x) == obs.mean_sl(x, mesh)
+    assert np.array_equal(probe.stagger_per_zdisk(x), obs.stagger_per_zdisk(x, mesh, lattice.neighbours))
+    for myofibril in range(1, params.n_myofibrils + 1):
+        assert np.array_equal(probe.sarcomere_lengths_of(x, myofibril),
+                              obs.sarcomere_lengths(x, mesh)[myofibril - 1])

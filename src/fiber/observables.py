@@ -48,6 +48,34 @@ def tendon_forces(x: np.ndarray, v: np.ndarray, grips: np.ndarray, grip_velocity
     return left, right
 
 
+class Probe:
+    """The observables above for one mesh, with its row indices worked out once: a run reads
+    them at each of its ~250 samples, where recomputing the indices cost as much as the rest.
+    Each returns exactly (bit for bit) what the function of the same name does."""
+
+    def __init__(self, mesh: Mesh, neighbours: np.ndarray):
+        self.mesh = mesh
+        self.active = mesh.ce_row >= 0
+        self.rows = myofibril_rows(mesh)
+        self.a, self.b = neighbours[:, 0].copy(), neighbours[:, 1].copy()
+
+    def grid(self, x: np.ndarray) -> np.ndarray:
+        return x.reshape(self.mesh.n_elem + 1, self.mesh.nrow).T
+
+    def mean_sl(self, x: np.ndarray) -> float:
+        # the first and last node of each myofibril row, read from the flat vector
+        first, last = x[self.rows], x[self.rows + self.mesh.n_elem * self.mesh.nrow]
+        return float((last - first).mean() / self.mesh.n_elem)
+
+    def stagger_per_zdisk(self, x: np.ndarray) -> np.ndarray:
+        g = self.grid(x)
+        return np.abs(g[self.b] - g[self.a]).mean(axis=0)
+
+    def sarcomere_lengths_of(self, x: np.ndarray, myofibril: int) -> np.ndarray:
+        """(N,) lengths of the elements of myofibril ``myofibril`` (1..R) [um]."""
+        return np.diff(self.grid(x)[self.rows[myofibril - 1]])
+
+
 def element_tensions(x: np.ndarray, v: np.ndarray, lce: np.ndarray, mesh: Mesh) -> np.ndarray:
     """(rows, N) tension of every body element: passive + viscous + SE [nN]."""
     g, gv = grid(x, mesh), grid(v, mesh)

@@ -97,7 +97,9 @@ class Result:
         # optional tables not recorded add nothing: the file is as before they existed. The
         # tables are joined by Arrow (a column a table lacks is null there), which reads back
         # as the pandas concat it replaced did (tests/test_result.py) at half its cost
-        parts = [pa.Table.from_pandas(getattr(self, name).assign(table=name), preserve_index=False)
+        # (in this thread: a pool for a few small frames cost a third of the conversion)
+        parts = [pa.Table.from_pandas(getattr(self, name).assign(table=name), preserve_index=False,
+                                      nthreads=1)
                  for name in TABLES if name not in _OPTIONAL_TABLES or len(getattr(self, name).columns)]
         table = pa.concat_tables(parts, promote_options="permissive")
         # dictionaries only for the text columns (table, phase): on the float columns, whose

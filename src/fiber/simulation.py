@@ -143,6 +143,7 @@ class _Recorder:
                  record_positions: bool = False):
         self.mesh = mesh
         self.lattice = lattice
+        self.probe = obs.Probe(mesh, lattice.neighbours)  # row indices worked out once per run
         d = params.derived()
         self.area = params.n_myofibrils * d.area_myofibril_um2
         self.stress_force = params.stress_force
@@ -156,13 +157,12 @@ class _Recorder:
         self.extra: Callable[[np.ndarray], dict] | None = None  # protocol-specific columns
 
     def record(self, t, phase, t_phase, x, v, lce, grips, grip_velocity, stagger, trace):
-        mesh = self.mesh
+        mesh, probe = self.mesh, self.probe
         left, right = obs.tendon_forces(x, v, grips, grip_velocity, mesh)
-        myo = mesh.ce_row >= 0
-        f_myo = 0.5 * (left[myo].sum() + right[myo].sum())
+        f_myo = 0.5 * (left[probe.active].sum() + right[probe.active].sum())
         f_tot = 0.5 * (left.sum() + right.sum())
-        per_zdisk = obs.stagger_per_zdisk(x, mesh, self.lattice.neighbours)
-        sl = obs.mean_sl(x, mesh)
+        per_zdisk = probe.stagger_per_zdisk(x)
+        sl = probe.mean_sl(x)
         row = dict(
             t_s=t, phase=phase, t_phase_s=t_phase,
             t_activation_s=np.nan if self.activation_start is None else t - self.activation_start,
@@ -186,7 +186,7 @@ class _Recorder:
         return row
 
     def trace(self, t, x):
-        sl = obs.sarcomere_lengths(x, self.mesh)[self.trace_row - 1]
+        sl = self.probe.sarcomere_lengths_of(x, self.trace_row)
         self.trace_rows.append((t, t - (self.activation_start or 0.0), sl))
 
     def snapshot(self, name, x):
