@@ -30,9 +30,9 @@ def test_every_run_of_the_smoke_design_once(design):
     assert "results/runs/length-tension/3/null/seed2.parquet" not in design.runs
 
 
-def test_batches_are_the_seeds_of_one_condition_fraction_or_parameter(design):
+def test_batches_are_the_seeds_of_one_condition_fraction_or_direction(design):
     batches = design.batches()
-    # passive 2, fixed-end 2, desmin 2 fractions + the interface links, Table 1 2 parameters,
+    # passive 2, fixed-end 2, desmin 2 fractions + the interface links, Table 1 2 directions,
     # length-tension 1 new SL x 2, mesh 1 new scale x 2
     assert len(batches) == 2 + 2 + 3 + 2 + 2 + 2
     # 2 of the 5 interfaces of 4 myofibrils are at the ECM
@@ -40,11 +40,19 @@ def test_batches_are_the_seeds_of_one_condition_fraction_or_parameter(design):
     # a fraction's job: every drawn placement, all seeds
     assert [(r.spec.placement, r.spec.seed) for r in batches["desmin/0.5"]] == [
         (p, s) for p in SMOKE["desmin_study"]["placements"] for s in (1, 2)]
-    # a Table 1 parameter's job: both directions, all seeds
-    assert [r.path.split("/")[-2:] for r in batches["sensitivity/n_myofibrils"]] == [
-        [d, f"seed{s}.parquet"] for d in ("plus", "minus") for s in (1, 2)]
-    assert [r.spec.seed for r in batches["length-tension/2.4/wt"]] == [1, 2]
-    assert all(r.path.startswith(f"results/runs/{b}/") for b, runs in batches.items() for r in runs)
+    # a Table 1 direction's job: every parameter, all seeds
+    names = SMOKE["sensitivity"]["parameters"]
+    assert [r.path.split("/")[-3:] for r in batches["sensitivity/minus"]] == [
+        [n, "minus", f"seed{s}.parquet"] for n in names for s in (1, 2)]
+    # the length-tension points short of the fixed-end SL: one job per condition
+    assert [r.spec.seed for r in batches["length-tension/wt"]] == [1, 2]
+    assert design.lt_short == ["2.4"] and design.lt_beyond == []
+    # a batch is named by its study folder and the keys its runs share
+    for b, members in batches.items():
+        study, *keys = b.split("/")
+        for r in members:
+            folders = r.path.split("/")[2:-1]
+            assert folders[0] == study and set(keys) <= set(folders[1:])
 
 
 def test_specs_hold_what_the_run_is_and_the_study_labels(design):
@@ -98,8 +106,10 @@ def test_the_paper_design_from_its_file():
     # Table 1 17 x 2 x 10, length-tension 7 new SLs x 2 x 10 (3.0 um is the fixed-end runs),
     # mesh 2 x 2 x 3
     assert len(design.runs) == 20 + 20 + 190 + 340 + 140 + 12
-    # jobs: desmin one per fraction + the interface links, Table 1 one per parameter
-    assert len(design.batches()) == 2 + 2 + (6 + 1) + 17 + 14 + 4
+    # jobs: desmin one per fraction + the interface links, Table 1 one per direction,
+    # length-tension 2.2-2.8 um one per condition and 3.2-3.6 um one per point and condition
+    assert len(design.batches()) == 2 + 2 + (6 + 1) + 2 + (2 + 6) + 4
+    assert design.lt_short == ["2.2", "2.4", "2.6", "2.8"] and design.lt_beyond == ["3.2", "3.4", "3.6"]
 
 
 def test_the_calibration_sweeps_around_a_design(design):

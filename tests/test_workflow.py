@@ -137,8 +137,14 @@ def test_every_expected_output_exists_and_is_sane(smoke):
         if rel.parts[0] == "desmin" and rel.parts[2] == "nearest_ecm":
             rule = "simulate_desmin_interface"
             batch = Path(rel.parts[1])
-        elif rel.parts[0] in ("desmin", "sensitivity"):  # ... or of a fraction or parameter
+        elif rel.parts[0] == "desmin":  # ... or of a fraction ...
             batch = Path(rel.parts[1])
+        elif rel.parts[0] == "sensitivity":  # ... or of one direction of every parameter
+            batch = Path(rel.parts[2])
+        elif (rel.parts[0] == "length-tension"
+              and float(rel.parts[1]) < SMOKE["protocols"]["fixed_end"]["sl_activation_um"]):
+            rule = "simulate_length_tension_short"  # ... or of the points short of the fixed-end SL
+            batch = Path(rel.parts[2])
         log = (res / "logs" / rule / f"{batch}.log").read_text()  # not with_suffix: 0.5 -> 0.log
         assert f"{p.relative_to(repo)} spec" in log and "batch of" in log
         assert (res / "benchmarks" / rule / f"{batch}.tsv").exists()

@@ -4,8 +4,8 @@ One object answers, for the workflow and for a notebook alike, what runs exist. 
 from the same dictionary as ``config/config.yaml`` (validated here, each error naming its
 config key) and holds every run as a :class:`Run`: the result file's path, its
 :class:`~fiber.study.RunSpec` (labels included), its study and its batch, the group of runs one
-workflow job simulates in one process (all seeds of one condition, or of one desmin fraction or
-Table 1 parameter, so a job pays Python's start-up once for many runs).
+workflow job simulates in one process (all seeds of one condition, of one desmin fraction, or
+one direction of every Table 1 parameter, so a job pays Python's start-up once for many runs).
 
 >>> from fiber.design import Design
 >>> design = Design.from_yaml("config/config.yaml")          # doctest: +SKIP
@@ -94,9 +94,10 @@ class Run:
     """One result file the design writes, and what makes it."""
 
     path: str       # e.g. results/runs/desmin/0.5/ecm/seed3.parquet
-    batch: str      # one workflow job per batch: all seeds of one condition (e.g. lt/3.4/wt),
-    # of every drawn placement of one desmin fraction (desmin/0.5) or of both directions of one
-    # Table 1 parameter (sensitivity/vmax_um_per_s)
+    batch: str      # one workflow job per batch: all seeds of one condition (e.g.
+    # length-tension/3.4/wt), of every drawn placement of one desmin fraction (desmin/0.5), of
+    # every Table 1 parameter in one direction (sensitivity/plus), or of every length-tension
+    # point short of the fixed-end SL in one condition (length-tension/wt)
     spec: RunSpec   # without labels: exactly what the simulation depends on
 
 
@@ -171,6 +172,12 @@ class Design:
         self.lt_points = [number(x) for x in lt["sl_activation_um"]] if lt["enabled"] else []
         for i, sl in enumerate(self.lt_points):
             self.lt_protocol(sl, key=f"length_tension.sl_activation_um[{i}]")
+        # short of the fixed-end SL nothing pops and a point's 10 seeds take ~1.5 s, less than
+        # a job's start-up: those points are one job per condition; beyond it (sarcomeres pop,
+        # 10-50 s a point) one job per point and condition
+        fixed_sl = self.fixed_end.sl_activation_um
+        self.lt_short = [sl for sl in self.lt_points if float(sl) < fixed_sl]
+        self.lt_beyond = [sl for sl in self.lt_points if float(sl) > fixed_sl]
 
         mesh = c["mesh_check"]
         # scale 1 (the fixed-end runs themselves) is always part of the comparison
@@ -204,9 +211,9 @@ class Design:
 
     # ------------------------------------------------------------ the registry
     def _add(self, study: str, keys: tuple, seed: int, protocol, fraction: float, placement: str,
-             params: Params, labels: dict, batch_keys: int | None = None) -> None:
-        """Register one run; its batch is the folder of its first ``batch_keys`` keys (all of
-        them by default: the seeds of one condition)."""
+             params: Params, labels: dict, batch_keys: tuple[int, ...] | None = None) -> None:
+        """Register one run; its batch is named by the study folder and the keys at positions
+        ``batch_keys`` (all of them by default: the seeds of one condition)."""
         path = self.path(study, *keys, seed=seed)
         spec = RunSpec.create(protocol=protocol, desmin=Desmin.create(fraction=fraction, placement=placement),
                               seed=seed, params=params, integrator=self.integrator)
@@ -216,7 +223,8 @@ class Design:
                 raise AssertionError(f"{path}: two different simulations share one file")
             return
         folders = path[len(self.runs_dir) + 1:].split("/")[:-1]  # study folder, then the keys
-        batch = "/".join(folders[:1 + (len(keys) if batch_keys is None else batch_keys)])
+        kept = range(len(keys)) if batch_keys is None else batch_keys
+        batch = "/".join([folders[0], *(folders[1 + i] for i in kept)])
         self.runs[path] = Run(path=path, batch=batch, spec=spec)
 
     def _register(self) -> None:
@@ -230,7 +238,7 @@ class Design:
             for p in self.placements:
                 for s in self.seeds["desmin"]:
                     self._add("desmin", (f, p), s, fe, float(f), p, base, {"study": "desmin"},
-                              batch_keys=1)  # one job per fraction, every drawn placement
+                              batch_keys=(0,))  # one job per fraction, every drawn placement
         if self.interface_fraction is not None:
             f = self.interface_fraction
             for s in self.seeds["desmin"]:
@@ -239,14 +247,17 @@ class Design:
             for d in fsens.DIRECTIONS:
                 params = fsens.perturb(base, name, d, self.sensitivity_change)
                 for s in self.seeds["sensitivity"]:
+                    # one job per direction, every parameter: 20 runs of ~0.2 s made a job
+                    # whose start-up (~1.6 s) was a quarter of it (docs/pipeline.md)
                     self._add("sensitivity", (name, d), s, fe, 1.0, "random", params,
                               {"study": "sensitivity", "parameter": name, "direction": d},
-                              batch_keys=1)  # one job per parameter, both directions
+                              batch_keys=(1,))
         for sl in self.lt_points:
             for c in CONDITIONS:
                 for s in self.seeds["lt"]:
                     self._add("lt", (sl, c), s, self.lt_protocol(sl), FRACTION[c], "random", base,
-                              {"study": "length-tension"})
+                              {"study": "length-tension"},
+                              batch_keys=(1,) if sl in self.lt_short else None)
         for sc in self.mesh_scales:
             for c in CONDITIONS:
                 for s in self.seeds["mesh"]:

@@ -115,6 +115,20 @@ def batch_specs(study, *keys):
     return specs
 
 
+def one_of(values):
+    """A wildcard constraint matching exactly ``values`` (none: matching nothing)."""
+    return "|".join(re.escape(str(v)) for v in values) or "(?!)"
+
+
+def lt_priority(wildcards):
+    """Scheduling priority of a length-tension job: the further down the descending limb, the
+    longer it runs (10 seeds, wild type: ~50 s at 3.6 um, ~40 s at 3.4 um, ~10 s at 3.2 um, ~3 s
+    on the ascending limb; the null about half), so the longest start first and the jobs left
+    for the end are short ones."""
+    beyond = float(wildcards.sl) - DESIGN.fixed_end.sl_activation_um
+    return 10 + 2 * max(0, round(10 * beyond)) + (wildcards.condition == "wt")
+
+
 def fig2_model():
     """Only the Params fields Fig 2 draws from."""
     return {k: getattr(BASE, k) for k in FIG2_FIELDS}

@@ -1,23 +1,26 @@
 # Table 1: each parameter +/- change on wild-type fixed-end fibers of the baseline seeds; one
-# job per parameter (both directions, all seeds).
+# job per direction (every parameter, all seeds: fiber.design). A disabled study lists no
+# parameter, and the rule, never requested then, keeps every name in its pattern.
+SENSITIVITY_PARAMETERS = DESIGN.sensitivity_parameters or list(fiber.sensitivity.NAMES)
 
 
 rule simulate_sensitivity:
     input:
         kernels=ancient(KERNELS_READY),
     output:
-        batch_outputs("sensitivity", "{parameter}", fiber.sensitivity.DIRECTIONS),
+        batch_outputs("sensitivity", SENSITIVITY_PARAMETERS, "{direction}"),
     log:
-        f"{LOGS_DIR}/simulate_sensitivity/{{parameter}}.log",
+        f"{LOGS_DIR}/simulate_sensitivity/{{direction}}.log",
     benchmark:
-        f"{BENCH_DIR}/simulate_sensitivity/{{parameter}}.tsv"
+        f"{BENCH_DIR}/simulate_sensitivity/{{direction}}.tsv"
     wildcard_constraints:
-        parameter="|".join(fiber.sensitivity.NAMES),
+        direction="|".join(fiber.sensitivity.DIRECTIONS),
+    priority: 15  # ~35 s each: after the longest descending-limb points (simulate.smk)
     conda:
         "../envs/fiber.yaml"
     params:
         code=fiber.provenance.source_fingerprint("simulation"),
-        specs=batch_specs("sensitivity", "{parameter}", fiber.sensitivity.DIRECTIONS),
+        specs=batch_specs("sensitivity", SENSITIVITY_PARAMETERS, "{direction}"),
     script:
         "../scripts/simulate.py"
 

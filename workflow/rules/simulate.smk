@@ -106,7 +106,8 @@ rule simulate_desmin_interface:
         "../scripts/simulate.py"
 
 
-# The descending-limb points are the longest jobs of the design: start them first.
+# Beyond the fixed-end SL sarcomeres pop and a point takes 10-50 s: one job per point and
+# condition, the longest first (lt_priority).
 rule simulate_length_tension:
     input:
         kernels=ancient(KERNELS_READY),
@@ -116,7 +117,9 @@ rule simulate_length_tension:
         f"{LOGS_DIR}/simulate_length_tension/{{sl}}/{{condition}}.log",
     benchmark:
         f"{BENCH_DIR}/simulate_length_tension/{{sl}}/{{condition}}.tsv"
-    priority: 10
+    wildcard_constraints:
+        sl=one_of(DESIGN.lt_beyond),
+    priority: lt_priority
     conda:
         "../envs/fiber.yaml"
     params:
@@ -124,6 +127,27 @@ rule simulate_length_tension:
         specs=batch_specs("lt", "{sl}", "{condition}"),
     script:
         "../scripts/simulate.py"
+
+
+# Short of it nothing pops: every such point of one condition is one job (fiber.design).
+if DESIGN.lt_short:
+
+    rule simulate_length_tension_short:
+        input:
+            kernels=ancient(KERNELS_READY),
+        output:
+            batch_outputs("lt", DESIGN.lt_short, "{condition}"),
+        log:
+            f"{LOGS_DIR}/simulate_length_tension_short/{{condition}}.log",
+        benchmark:
+            f"{BENCH_DIR}/simulate_length_tension_short/{{condition}}.tsv"
+        conda:
+            "../envs/fiber.yaml"
+        params:
+            code=fiber.provenance.source_fingerprint("simulation"),
+            specs=batch_specs("lt", DESIGN.lt_short, "{condition}"),
+        script:
+            "../scripts/simulate.py"
 
 
 rule simulate_mesh:

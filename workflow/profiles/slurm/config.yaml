@@ -77,6 +77,9 @@ set-resources:
   simulate_length_tension:
     mem_mb: 1000
     runtime: 60
+  simulate_length_tension_short:
+    mem_mb: 1000
+    runtime: 10
   simulate_mesh:
     mem_mb: 2000
     runtime: 30
@@ -174,6 +177,7 @@ groups:
   - simulate_desmin_interface=sim
   - simulate_sensitivity=sim
   - simulate_length_tension=sim
+  - simulate_length_tension_short=sim
   - simulate_mesh=sim
   - global_point=sim
   - global_point_sobol=sobol
