@@ -123,10 +123,10 @@ def one_of(values):
 def lt_priority(wildcards):
     """Scheduling priority of a length-tension job: the further down the descending limb, the
     longer it runs (10 seeds, wild type: ~50 s at 3.6 um, ~40 s at 3.4 um, ~10 s at 3.2 um, ~3 s
-    on the ascending limb; the null about half), so the longest start first and the jobs left
-    for the end are short ones."""
+    on the ascending limb; the null about half): 3.6 um wild type 25, 3.4 um 23, 3.6 um null
+    22, ..., so the longest start first and the jobs left for the end are short ones."""
     beyond = float(wildcards.sl) - DESIGN.fixed_end.sl_activation_um
-    return 10 + 2 * max(0, round(10 * beyond)) + (wildcards.condition == "wt")
+    return 10 + 2 * max(0, round(10 * beyond)) + 3 * (wildcards.condition == "wt")
 
 
 def fig2_model():

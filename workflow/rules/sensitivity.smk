@@ -15,7 +15,7 @@ rule simulate_sensitivity:
         f"{BENCH_DIR}/simulate_sensitivity/{{direction}}.tsv"
     wildcard_constraints:
         direction="|".join(fiber.sensitivity.DIRECTIONS),
-    priority: 15  # ~35 s each: after the longest descending-limb points (simulate.smk)
+    priority: 23  # ~35 s each: with the longest descending-limb points (lt_priority)
     conda:
         "../envs/fiber.yaml"
     params:
