@@ -106,7 +106,7 @@ def simulate(protocol: PassiveStretch | FixedEnd | Eccentric, params: Params | N
         # which sarcomeres the damage law reached (same order as the table: myofibril, sarcomere)
         tables["sarcomeres"]["capacity_final"] = contractions.capacity
         summary.update(contractions.summary())
-    found = plausibility.result_warnings(pd.DataFrame(recorder.rows), recorder.snapshots["sl_final_um"],
+    found = plausibility.result_warnings(recorder.time_series(), recorder.snapshots["sl_final_um"],
                                          params)
     plausibility.warn(found)
     summary.update(
@@ -149,6 +149,7 @@ class _Recorder:
         self.stress_force = params.stress_force
         self.trace_row = trace_row
         self.rows: list[dict] = []
+        self._time_series: pd.DataFrame | None = None
         self.stagger_rows: list[pd.DataFrame] = []
         self.trace_rows: list[pd.DataFrame] = []
         self.position_rows: list[tuple] | None = [] if record_positions else None
@@ -192,25 +193,33 @@ class _Recorder:
     def snapshot(self, name, x):
         self.snapshots[name] = obs.sarcomere_lengths(x, self.mesh)
 
+    def time_series(self) -> pd.DataFrame:
+        """The recorded rows as the Result's time-series table, built once after the run (from
+        ~260 dicts it costs ~2.5 ms, and the summary, the tables and the checks all read it)."""
+        if self._time_series is None or len(self._time_series) != len(self.rows):
+            self._time_series = pd.DataFrame(self.rows)
+        return self._time_series
+
     def summary(self, protocol) -> dict:
-        ts = pd.DataFrame(self.rows)
-        last = ts.iloc[-1]
-        out = dict(final_mean_stagger_um=float(last.mean_stagger_um),
-                   final_mean_sl_um=float(last.mean_sl_um))
+        # on the columns as arrays: pandas' row selections took ~5 ms of a 0.15 s run (the
+        # maxima skip NaN, as pandas' do)
+        ts = self.time_series()
+        col = {name: ts[name].to_numpy() for name in ts.columns}
+        out = dict(final_mean_stagger_um=float(col["mean_stagger_um"][-1]),
+                   final_mean_sl_um=float(col["mean_sl_um"][-1]))
         final_sl = self.snapshots["sl_final_um"]
         out["final_sl_cv"] = float(final_sl.std() / final_sl.mean())
         if isinstance(protocol, FixedEnd):
-            act = ts[ts.phase == "activation"]
-            peak = act.loc[act.stress_kPa.idxmax()]
+            act = col["phase"] == "activation"
+            stress = col["stress_kPa"][act]
             out.update(
-                fixed_end_stress_kPa=float(act.stress_kPa.max()),
-                fixed_end_force_nN=float(act.stress_kPa.max() * self.area),
-                fixed_end_stress_myofibril_kPa=float(act.stress_myofibril_kPa.max()),
-                fixed_end_stress_total_kPa=float(act.stress_total_kPa.max()),
-                time_of_peak_s=float(peak.t_activation_s),
-                final_stress_kPa=float(last.stress_kPa),
-                passive_stress_at_activation_kPa=float(
-                    ts[ts.phase != "activation"].iloc[-1].stress_kPa),
+                fixed_end_stress_kPa=float(np.nanmax(stress)),
+                fixed_end_force_nN=float(np.nanmax(stress) * self.area),
+                fixed_end_stress_myofibril_kPa=float(np.nanmax(col["stress_myofibril_kPa"][act])),
+                fixed_end_stress_total_kPa=float(np.nanmax(col["stress_total_kPa"][act])),
+                time_of_peak_s=float(col["t_activation_s"][act][np.nanargmax(stress)]),
+                final_stress_kPa=float(col["stress_kPa"][-1]),
+                passive_stress_at_activation_kPa=float(col["stress_kPa"][~act][-1]),
             )
         return out
 
@@ -242,7 +251,7 @@ class _Recorder:
             myofibril=np.full(n_tr * N, self.trace_row),
             sarcomere=np.tile(np.arange(1, N + 1), n_tr),
             sl_um=np.concatenate([s[2] for s in self.trace_rows]) if n_tr else np.zeros(0)))
-        return dict(time_series=pd.DataFrame(self.rows), stagger=stagger, sl_trace=trace,
+        return dict(time_series=self.time_series(), stagger=stagger, sl_trace=trace,
                     sarcomeres=sarcomeres, myofibrils=myofibrils, **self.position_tables())
 
     def position_tables(self) -> dict[str, pd.DataFrame]:

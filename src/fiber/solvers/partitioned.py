@@ -27,7 +27,9 @@ def row_groups(mesh: Mesh) -> list[np.ndarray]:
             r = parent[r]
         return r
 
-    for a, b in zip(mesh.links.a % mesh.nrow, mesh.links.b % mesh.nrow):
+    # each pair of rows once: a 10 x 200 fiber has ~2,000 links between ~20 pairs of rows
+    pairs = np.unique(np.stack([mesh.links.a % mesh.nrow, mesh.links.b % mesh.nrow], axis=1), axis=0)
+    for a, b in pairs:
         ra, rb = root(int(a)), root(int(b))
         if ra != rb:
             parent[max(ra, rb)] = min(ra, rb)
