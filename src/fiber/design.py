@@ -4,8 +4,9 @@ One object answers, for the workflow and for a notebook alike, what runs exist. 
 from the same dictionary as ``config/config.yaml`` (validated here, each error naming its
 config key) and holds every run as a :class:`Run`: the result file's path, its
 :class:`~fiber.study.RunSpec` (labels included), its study and its batch, the group of runs one
-workflow job simulates in one process (all seeds of one condition, of one desmin fraction, or
-one direction of every Table 1 parameter, so a job pays Python's start-up once for many runs).
+workflow job simulates in one process (all seeds of one condition, of one desmin fraction, of
+one direction of every Table 1 parameter, or of every length-tension point short of the
+fixed-end SL in one condition, so a job pays Python's start-up once for many runs).
 
 >>> from fiber.design import Design
 >>> design = Design.from_yaml("config/config.yaml")          # doctest: +SKIP
