@@ -24,9 +24,12 @@ def sarcomere_lengths(x: np.ndarray, mesh: Mesh) -> np.ndarray:
     return np.diff(grid(x, mesh)[myofibril_rows(mesh)], axis=1)
 
 
-def mean_sl(x: np.ndarray, mesh: Mesh) -> float:
-    g = grid(x, mesh)[myofibril_rows(mesh)]
-    return float((g[:, -1] - g[:, 0]).mean() / mesh.n_elem)
+def mean_sl(x: np.ndarray, mesh: Mesh, rows: np.ndarray | None = None) -> float:
+    """Mean SL of the myofibrils [um]; ``rows``: :func:`myofibril_rows`, if already known."""
+    rows = myofibril_rows(mesh) if rows is None else rows
+    # the first and last node of each myofibril row, read from the flat vector
+    first, last = x[rows], x[rows + mesh.n_elem * mesh.nrow]
+    return float((last - first).mean() / mesh.n_elem)
 
 
 def stagger_per_zdisk(x: np.ndarray, mesh: Mesh, neighbours: np.ndarray) -> np.ndarray:
@@ -55,25 +58,20 @@ class Probe:
 
     def __init__(self, mesh: Mesh, neighbours: np.ndarray):
         self.mesh = mesh
+        self.neighbours = neighbours
         self.active = mesh.ce_row >= 0
         self.rows = myofibril_rows(mesh)
-        self.a, self.b = neighbours[:, 0].copy(), neighbours[:, 1].copy()
-
-    def grid(self, x: np.ndarray) -> np.ndarray:
-        return x.reshape(self.mesh.n_elem + 1, self.mesh.nrow).T
 
     def mean_sl(self, x: np.ndarray) -> float:
-        # the first and last node of each myofibril row, read from the flat vector
-        first, last = x[self.rows], x[self.rows + self.mesh.n_elem * self.mesh.nrow]
-        return float((last - first).mean() / self.mesh.n_elem)
+        return mean_sl(x, self.mesh, self.rows)
 
     def stagger_per_zdisk(self, x: np.ndarray) -> np.ndarray:
-        g = self.grid(x)
-        return np.abs(g[self.b] - g[self.a]).mean(axis=0)
+        return stagger_per_zdisk(x, self.mesh, self.neighbours)
 
     def sarcomere_lengths_of(self, x: np.ndarray, myofibril: int) -> np.ndarray:
-        """(N,) lengths of the elements of myofibril ``myofibril`` (1..R) [um]."""
-        return np.diff(self.grid(x)[self.rows[myofibril - 1]])
+        """(N,) lengths of the elements of myofibril ``myofibril`` (1..R) [um]: one row of
+        :func:`sarcomere_lengths`, without computing the others."""
+        return np.diff(grid(x, self.mesh)[self.rows[myofibril - 1]])
 
 
 def element_tensions(x: np.ndarray, v: np.ndarray, lce: np.ndarray, mesh: Mesh) -> np.ndarray:

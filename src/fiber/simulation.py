@@ -212,9 +212,10 @@ class _Recorder:
         if isinstance(protocol, FixedEnd):
             act = col["phase"] == "activation"
             stress = col["stress_kPa"][act]
+            peak = np.nanmax(stress)
             out.update(
-                fixed_end_stress_kPa=float(np.nanmax(stress)),
-                fixed_end_force_nN=float(np.nanmax(stress) * self.area),
+                fixed_end_stress_kPa=float(peak),
+                fixed_end_force_nN=float(peak * self.area),
                 fixed_end_stress_myofibril_kPa=float(np.nanmax(col["stress_myofibril_kPa"][act])),
                 fixed_end_stress_total_kPa=float(np.nanmax(col["stress_total_kPa"][act])),
                 time_of_peak_s=float(col["t_activation_s"][act][np.nanargmax(stress)]),
