@@ -1,28 +1,28 @@
 # Table 1: each parameter +/- change on wild-type fixed-end fibers of the baseline seeds; one
-# job per direction (every parameter, all seeds: fiber.design). A disabled study lists no
-# parameter, and the rule, never requested then, keeps every name in its pattern.
-SENSITIVITY_PARAMETERS = DESIGN.sensitivity_parameters or list(fiber.sensitivity.NAMES)
+# job per direction (every parameter, all seeds: fiber.design); none if the study is disabled.
+if DESIGN.sensitivity_parameters:
 
-
-rule simulate_sensitivity:
-    input:
-        kernels=ancient(KERNELS_READY),
-    output:
-        batch_outputs("sensitivity", SENSITIVITY_PARAMETERS, "{direction}"),
-    log:
-        f"{LOGS_DIR}/simulate_sensitivity/{{direction}}.log",
-    benchmark:
-        f"{BENCH_DIR}/simulate_sensitivity/{{direction}}.tsv"
-    wildcard_constraints:
-        direction="|".join(fiber.sensitivity.DIRECTIONS),
-    priority: 23  # ~35 s each: with the longest descending-limb points (lt_priority)
-    conda:
-        "../envs/fiber.yaml"
-    params:
-        code=fiber.provenance.source_fingerprint("simulation"),
-        specs=batch_specs("sensitivity", SENSITIVITY_PARAMETERS, "{direction}"),
-    script:
-        "../scripts/simulate.py"
+    rule simulate_sensitivity:
+        input:
+            kernels=ancient(KERNELS_READY),
+        output:
+            batch_outputs("sensitivity", DESIGN.sensitivity_parameters, "{direction}"),
+        log:
+            f"{LOGS_DIR}/simulate_sensitivity/{{direction}}.log",
+        benchmark:
+            f"{BENCH_DIR}/simulate_sensitivity/{{direction}}.tsv"
+        wildcard_constraints:
+            direction="|".join(fiber.sensitivity.DIRECTIONS),
+        priority: 23  # ~35 s each: with the longest descending-limb points (lt_priority)
+        conda:
+            "../envs/fiber.yaml"
+        params:
+            code=fiber.provenance.source_fingerprint("simulation"),
+            specs=batch_specs(
+                "sensitivity", DESIGN.sensitivity_parameters, "{direction}"
+            ),
+        script:
+            "../scripts/simulate.py"
 
 
 rule aggregate_sensitivity:
