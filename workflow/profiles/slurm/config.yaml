@@ -21,7 +21,8 @@
 executor: slurm
 
 # At most this many SLURM jobs queued/running at once (with the grouping below
-# the full design is about 35 SLURM jobs).
+# the full design's 25 simulation batches go out as 9 SLURM jobs, plus the compile
+# job, the report and the aggregates and figures as they become ready).
 jobs: 50
 
 # Seconds to wait for output files to appear after a job finished (shared
@@ -48,11 +49,12 @@ default-resources:
 
 # Sized from the benchmark: files of a full run (config/config.yaml, 10 x 200
 # mesh, results/benchmarks/<rule>/...tsv) on a 2-core machine running two jobs
-# at once. A simulation job is a batch: all seeds of one condition (10 runs in
-# the full design; 30 for a desmin fraction, 20 for a Table 1 parameter) in one
-# process; one 10 x 200 run peaks at max_rss 240-300 MB
+# at once. A simulation job is a batch run in one process: all seeds of one
+# condition (10 runs in the full design; 30 for a desmin fraction, 40 for the
+# length-tension points short of the fixed-end SL, 170 for a Table 1 direction,
+# ~35 s here); a job peaks at max_rss ~340 MB
 # (numba, numpy, pyarrow dominate; the mesh itself is small, and a batch holds
-# one run at a time) and takes 1-3 s at 3 um, 10-60 s activated beyond 3 um;
+# one run at a time) and a run takes 0.1-0.3 s at 3 um, 1-5 s activated beyond 3 um;
 # the aggregates peaked at 250-330 MB and 3-17 s. Memory is about 3x the peak,
 # runtime several times the longest batch: exceeding either kills the job,
 # while a generous request costs little for such short jobs. Larger meshes
@@ -146,7 +148,7 @@ set-resources:
     runtime: 10
 
 # ---- grouping of short jobs -------------------------------------------------
-# Every simulation job is a batch of seconds to a minute (46 batches of 722
+# Every simulation job is a batch of seconds to a minute (25 batches of 722
 # runs in the full design), and the 14 aggregate and figure jobs are short. One
 # SLURM job each would still queue many tiny jobs whose start-up (snakemake
 # parses the workflow in every job) costs as much as the work. So:
