@@ -249,6 +249,48 @@ def test_workflow_and_run_one_give_identical_results(smoke):
     assert result.summary["final_mean_stagger_um"] == meta["summary"]["final_mean_stagger_um"]
 
 
+def _design_benchmark():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("design_benchmark", REPO / "benchmarks" / "design.py")
+    design = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(design)
+    return design
+
+
+def test_every_job_has_a_benchmark_and_the_design_benchmark_splits_them(smoke):
+    """benchmarks/design.py reads the finished workflow's own files: one benchmark next to
+    every job's log, one summary line per run in its batch's log."""
+    design = _design_benchmark()
+    repo, elapsed = smoke
+    res = repo / "results"
+    split = design.split(res, 2, elapsed)
+    assert split["logs_without_benchmark"] == []
+    assert split["jobs_benchmarked"] == sum(1 for _ in (res / "logs").rglob("*.log"))
+    assert split["runs"] == sum(1 for _ in (res / "runs").rglob("*.parquet"))
+    assert split["sim_jobs"] == sum(1 for _ in (res / "logs").glob("simulate_*/**/*.log"))
+    assert split["compile_s"] > 0 and split["figures_s"] > 0 and split["other_s"] > 0
+    # each batch's time covers its runs and the writes, each job's benchmark its batch
+    assert 0 < split["runs_wall_s"] and split["write_s"] > 0 and split["sim_startup_s"] > 0
+    assert split["descending_runs"] == 0  # the smoke sweep stops short of the fixed-end SL
+    assert 0 <= split["outside_jobs_core_s"] < 2 * elapsed
+    report = pd.read_csv(res / "tables" / "validation.csv")
+    assert design.verdicts(res) == report["verdict"].value_counts().to_dict()
+
+
+def test_design_benchmark_compares_tables_without_their_run_times(smoke, tmp_path):
+    design = _design_benchmark()
+    repo, _ = smoke
+    before = design.table_digests(repo / "results")
+    stress = pd.read_parquet(repo / "results" / "tables" / "fixed_end_stress.parquet")
+    (tmp_path / "tables").mkdir()
+    copy = tmp_path / "tables" / "fixed_end_stress.parquet"
+    stress.assign(wall_s=stress["wall_s"] * 2).to_parquet(copy)
+    assert design.table_digests(tmp_path) == {copy.name: before[copy.name]}
+    stress.assign(fixed_end_stress_kPa=stress["fixed_end_stress_kPa"] + 1e-9).to_parquet(copy)
+    assert design.table_digests(tmp_path)[copy.name] != before[copy.name]
+
+
 def test_complete_run_has_nothing_to_do(smoke):
     repo, _ = smoke
     proc = _snakemake(repo, "-n", "--configfile", "config/smoke.yaml")

@@ -34,6 +34,8 @@ rule eccentric_tables:
         **eccentric_table_outputs(*ECC_TABLES),
     log:
         f"{LOGS_DIR}/eccentric_tables.log",
+    benchmark:
+        f"{BENCH_DIR}/eccentric_tables.tsv"
     conda:
         "../envs/fiber.yaml"
     params:
@@ -55,6 +57,8 @@ rule eccentric_report:
         page="results/eccentric.md",
     log:
         f"{LOGS_DIR}/eccentric_report.log",
+    benchmark:
+        f"{BENCH_DIR}/eccentric_report.tsv"
     conda:
         "../envs/fiber.yaml"
     params:

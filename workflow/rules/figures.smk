@@ -9,6 +9,8 @@ rule fig2:
         pdf=f"{FIGURES_DIR}/fig2.pdf",
     log:
         f"{LOGS_DIR}/fig2.log",
+    benchmark:
+        f"{BENCH_DIR}/fig2.tsv"
     conda:
         "../envs/fiber.yaml"
     params:
@@ -30,6 +32,8 @@ rule fig3:
         pdf=f"{FIGURES_DIR}/fig3.pdf",
     log:
         f"{LOGS_DIR}/fig3.log",
+    benchmark:
+        f"{BENCH_DIR}/fig3.tsv"
     conda:
         "../envs/fiber.yaml"
     params:
@@ -51,6 +55,8 @@ rule fig4:
         pdf=f"{FIGURES_DIR}/fig4.pdf",
     log:
         f"{LOGS_DIR}/fig4.log",
+    benchmark:
+        f"{BENCH_DIR}/fig4.tsv"
     conda:
         "../envs/fiber.yaml"
     params:
@@ -72,6 +78,8 @@ rule fig5:
         pdf=f"{FIGURES_DIR}/fig5.pdf",
     log:
         f"{LOGS_DIR}/fig5.log",
+    benchmark:
+        f"{BENCH_DIR}/fig5.tsv"
     conda:
         "../envs/fiber.yaml"
     params:
@@ -93,6 +101,8 @@ rule fig6:
         pdf=f"{FIGURES_DIR}/fig6.pdf",
     log:
         f"{LOGS_DIR}/fig6.log",
+    benchmark:
+        f"{BENCH_DIR}/fig6.tsv"
     conda:
         "../envs/fiber.yaml"
     params:
@@ -113,6 +123,8 @@ rule fig7:
         pdf=f"{FIGURES_DIR}/fig7.pdf",
     log:
         f"{LOGS_DIR}/fig7.log",
+    benchmark:
+        f"{BENCH_DIR}/fig7.tsv"
     conda:
         "../envs/fiber.yaml"
     params:
@@ -135,6 +147,8 @@ rule fig_length_tension:
         pdf=f"{FIGURES_DIR}/length_tension.pdf",
     log:
         f"{LOGS_DIR}/fig_length_tension.log",
+    benchmark:
+        f"{BENCH_DIR}/fig_length_tension.tsv"
     conda:
         "../envs/fiber.yaml"
     params:

@@ -91,6 +91,8 @@ rule global_default:
         csv=f"{GLOBAL_DIR}/default_points.csv",
     log:
         f"{LOGS_DIR}/global_default.log",
+    benchmark:
+        f"{BENCH_DIR}/global_default.tsv"
     conda:
         "../envs/fiber.yaml"
     params:
@@ -217,6 +219,8 @@ rule global_report:
         **global_report_outputs(),
     log:
         f"{LOGS_DIR}/global_report.log",
+    benchmark:
+        f"{BENCH_DIR}/global_report.tsv"
     conda:
         "../envs/fiber.yaml"
     params:

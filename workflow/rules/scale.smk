@@ -58,6 +58,8 @@ rule scale_tables:
         ),
     log:
         f"{LOGS_DIR}/scale_tables.log",
+    benchmark:
+        f"{BENCH_DIR}/scale_tables.tsv"
     conda:
         "../envs/fiber.yaml"
     params:
@@ -76,6 +78,8 @@ rule scale_large_tables:
         **scale_table_outputs("scale_large_runs", "scale_large"),
     log:
         f"{LOGS_DIR}/scale_large_tables.log",
+    benchmark:
+        f"{BENCH_DIR}/scale_large_tables.tsv"
     conda:
         "../envs/fiber.yaml"
     params:
@@ -94,6 +98,8 @@ rule scale_report:
         page="results/scale.md",
     log:
         f"{LOGS_DIR}/scale_report.log",
+    benchmark:
+        f"{BENCH_DIR}/scale_report.tsv"
     conda:
         "../envs/fiber.yaml"
     params:
@@ -111,6 +117,8 @@ rule scale_animation:
         f"{SCALE_DIR}/figures/scale_animation.gif",
     log:
         f"{LOGS_DIR}/scale_animation.log",
+    benchmark:
+        f"{BENCH_DIR}/scale_animation.tsv"
     conda:
         "../envs/fiber.yaml"
     params:
