@@ -7,7 +7,7 @@
 Each measurement is a fresh clone of this repository at a commit (uncommitted changes are not
 measured), run with the clone's own ``src/`` first on the path, so the code is that commit's and
 the dependencies this environment's, and with an empty numba cache, so the kernels are compiled
-on the way as on a first run after an install. This machine's speed drifts by 5-15 % within an
+on the way as on a first run after an install. This machine's speed drifts by 5-25 % within an
 hour (docs/pipeline.md): compare commits only within one invocation, where ``--repeat``
 alternates them.
 
@@ -78,9 +78,9 @@ def split(results: Path, cores: int, wall_s: float) -> dict:
         out["peak_rss_mb"] = max(out["peak_rss_mb"], rss)
         rule = rel.parts[0].removesuffix(".tsv")
         log = (log_dir / rel).with_suffix(".log")
-        done = BATCH_DONE.search(log.read_text()) if log.exists() else None
+        text = log.read_text() if log.exists() else ""
+        done = BATCH_DONE.search(text)
         if done:  # a simulation batch
-            text = log.read_text()
             walls = [json.loads(s)["wall_s"] for s in SUMMARY.findall(text)]
             batch_s = float(done.group(2))
             out["sim_jobs"] += 1
