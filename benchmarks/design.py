@@ -155,7 +155,7 @@ def measure(rev: str, workdir: Path, cores: int, configfile: str | None) -> dict
 
 
 ROWS = (
-    ("wall time", lambda r: f"{int(r['wall_s'] // 60)} min {r['wall_s'] % 60:.0f} s"),
+    ("wall time", lambda r: f"{int(r['wall_s'] // 60)} min {int(r['wall_s'] % 60):02d} s"),
     ("jobs", lambda r: f"{r['jobs']}"),
     ("summed job time", lambda r: f"{r['job_s']:.0f} s"),
     ("the runs' own time (`wall_s`)", lambda r: f"{r['runs_wall_s']:.0f} s ({r['runs']} runs)"),
