@@ -125,10 +125,15 @@ def _snakemake() -> list[str]:
     return [str(exe)] if exe.exists() else [sys.executable, "-m", "snakemake"]
 
 
-def measure(rev: str, workdir: Path, cores: int, configfile: str | None) -> dict:
-    """Clone ``rev`` into ``workdir``, run the workflow there from nothing, and split it."""
-    commit = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", rev], check=True,
-                            capture_output=True, text=True).stdout.strip()
+def resolve(rev: str) -> str | None:
+    """The short commit id of ``rev`` in this repository, None if it names no commit."""
+    proc = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", "--verify", "--quiet",
+                           f"{rev}^{{commit}}"], capture_output=True, text=True)
+    return proc.stdout.strip() if proc.returncode == 0 else None
+
+
+def measure(rev: str, commit: str, workdir: Path, cores: int, configfile: str | None) -> dict:
+    """Clone ``commit`` into ``workdir``, run the workflow there from nothing, and split it."""
     subprocess.run(["git", "clone", "-q", str(REPO), str(workdir)], check=True)
     subprocess.run(["git", "-C", str(workdir), "checkout", "-q", commit], check=True)
     cache = workdir.parent / f"{workdir.name}.numba"
@@ -178,13 +183,26 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--rev", action="append", help="commit to measure (repeatable; default HEAD)")
     ap.add_argument("--repeat", type=int, default=1, help="rounds over the commits, alternating")
     ap.add_argument("--cores", type=int, default=2, help="snakemake -j (default 2)")
-    ap.add_argument("--configfile", help="passed to snakemake (default: config/config.yaml)")
+    ap.add_argument("--configfile", help="passed to snakemake, a path in the repository: each "
+                    "commit's own file (default: config/config.yaml)")
     ap.add_argument("--keep", help="keep the clones and their results in this directory")
     ap.add_argument("--out", help="write every measurement as JSON here")
     args = ap.parse_args(argv)
     if args.repeat < 1 or args.cores < 1:
         ap.error("--repeat and --cores must be at least 1")
     revs = args.rev or ["HEAD"]
+    commits = {rev: resolve(rev) for rev in revs}
+    unknown = [rev for rev, commit in commits.items() if commit is None]
+    if unknown:
+        ap.error(f"--rev {', '.join(unknown)}: not a commit of {REPO}")
+    if args.configfile:
+        missing = [rev for rev in revs if subprocess.run(
+            ["git", "-C", str(REPO), "cat-file", "-e", f"{commits[rev]}:{args.configfile}"],
+            capture_output=True).returncode != 0]
+        if missing:
+            ap.error(f"--configfile {args.configfile}: no such file at {', '.join(missing)}")
+    if args.keep and Path(args.keep).exists() and any(Path(args.keep).iterdir()):
+        ap.error(f"--keep {args.keep}: not empty; give a new or empty directory")
     with tempfile.TemporaryDirectory(prefix="design-") as tmp:
         base = Path(args.keep) if args.keep else Path(tmp)
         base.mkdir(parents=True, exist_ok=True)
@@ -194,7 +212,7 @@ def main(argv: list[str] | None = None) -> None:
                 n = len(runs) + 1
                 print(f"[{n}/{args.repeat * len(revs)}] {rev}: snakemake -j{args.cores} "
                       "from an empty results/ ...", file=sys.stderr, flush=True)
-                r = measure(rev, base / f"run{n}_{i}", args.cores, args.configfile)
+                r = measure(rev, commits[rev], base / f"run{n}_{i}", args.cores, args.configfile)
                 print(f"    {r['wall_s']:.1f} s", file=sys.stderr, flush=True)
                 runs.append(r)
     first = runs[0]["tables"]
