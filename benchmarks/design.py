@@ -10,6 +10,7 @@ the dependencies this environment's, and with an empty numba cache, so the kerne
 on the way as on a first run after an install. This machine's speed drifts by 5-25 % within an
 hour (docs/pipeline.md): compare commits only within one invocation, where ``--repeat``
 alternates them.
+While a run goes, Snakemake's progress (``N of M steps``) is shown every few seconds.
 
 Per run it reports the wall time and the job count, and splits the jobs' time using every job's
 benchmark file and the simulation batches' logs:
@@ -45,6 +46,7 @@ RUN_TIME_COLUMNS = re.compile(r"wall|source_fingerprint|^version$")
 BATCH_DONE = re.compile(r"batch of (\d+) runs done in ([0-9.]+) s")
 SUMMARY = re.compile(r" summary (\{.*\})$", re.MULTILINE)
 DESCENDING_RULE = "simulate_length_tension"  # the points beyond the fixed-end SL, one per job
+PROGRESS = re.compile(r"^\d+ of \d+ steps \(\d+%\) done", re.MULTILINE)
 
 
 def _benchmark(path: Path) -> tuple[float, float]:
@@ -145,7 +147,18 @@ def measure(rev: str, commit: str, workdir: Path, cores: int, configfile: str | 
     log = workdir.parent / f"{workdir.name}.snakemake.log"
     t0 = time.perf_counter()
     with open(log, "w") as f:
-        proc = subprocess.run(cmd, cwd=workdir, env=env, stdout=f, stderr=subprocess.STDOUT)
+        proc = subprocess.Popen(cmd, cwd=workdir, env=env, stdout=f, stderr=subprocess.STDOUT)
+        shown = ""
+        while True:  # waits on the process itself, so the wall time is not rounded to the poll
+            try:
+                proc.wait(timeout=5)
+                break
+            except subprocess.TimeoutExpired:  # progress: Snakemake's latest "N of M steps"
+                done = PROGRESS.findall(log.read_text())
+                if done and done[-1] != shown:
+                    shown = done[-1]
+                    print(f"    {shown} after {time.perf_counter() - t0:.0f} s",
+                          file=sys.stderr, flush=True)
     wall = time.perf_counter() - t0
     if proc.returncode != 0:
         tail = log.read_text()[-3000:]
