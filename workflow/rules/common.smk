@@ -168,10 +168,6 @@ SPARSE_KERNELS = SCALE.enabled or fiber.warmup.needs_sparse(
 
 
 # ---------------------------------------------------------------- scale study (rules/scale.smk)
-def _tags(fibers):
-    return "|".join(re.escape(f.tag) for f in fibers) or "^$"
-
-
 def scale_outputs(large):
     seeds = SCALE.large_seeds if large else SCALE.seeds
     return [

@@ -15,7 +15,7 @@ rule eccentric_simulate:
     benchmark:
         f"{BENCH_DIR}/eccentric_simulate/{{fiber}}/{{case}}/{{label}}.tsv"
     wildcard_constraints:
-        fiber=re.escape(ECCENTRIC.tag) if ECCENTRIC.enabled else "^$",
+        fiber=one_of([ECCENTRIC.tag] if ECCENTRIC.enabled else []),
         case=r"s[0-9.]+-v[0-9.]+-d[0-9.]+",
         label=r"wt|null|0\.\d+-(ecm|random|central)",
     conda:

@@ -15,7 +15,7 @@ rule scale_simulate:
     benchmark:
         f"{BENCH_DIR}/scale_simulate/{{fiber}}/{{protocol}}/{{label}}.tsv"
     wildcard_constraints:
-        fiber=_tags(SCALE.fibers),
+        fiber=one_of(f.tag for f in SCALE.fibers),
         protocol="passive|fixed-end",
         label=r"wt|null|ecm_links|0\.\d+-(ecm|random|central)",
     conda:
@@ -37,7 +37,7 @@ rule scale_simulate_large:
     benchmark:
         f"{BENCH_DIR}/scale_simulate_large/{{fiber}}/{{protocol}}/{{label}}.tsv"
     wildcard_constraints:
-        fiber=_tags(SCALE.large),
+        fiber=one_of(f.tag for f in SCALE.large),
         protocol="fixed-end",
         label="wt|null",
     conda:

@@ -12,7 +12,7 @@ if DESIGN.sensitivity_parameters:
         benchmark:
             f"{BENCH_DIR}/simulate_sensitivity/{{direction}}.tsv"
         wildcard_constraints:
-            direction="|".join(fiber.sensitivity.DIRECTIONS),
+            direction=one_of(fiber.sensitivity.DIRECTIONS),
         priority: 23  # ~35 s each: with the longest descending-limb points (lt_priority)
         conda:
             "../envs/fiber.yaml"
