@@ -280,3 +280,54 @@ def test_non_finite_mesh_constant_is_a_parameter_error(integrator):
     params = TINY.replace(passive_lambda_um=0.001)
     with pytest.raises(fiber.ParameterError, match=r"mesh constant 'p' is not finite at row 1, element 0"):
         fiber.simulate(fiber.PassiveStretch(), params, fiber.Desmin(), seed=1, integrator=integrator)
+
+
+def _multirate_bound():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "multirate_bound.py"
+    spec = importlib.util.spec_from_file_location("multirate_bound", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_multirate_bound_reads_the_error_the_step_control_tests():
+    """benchmarks/multirate_bound.py on a history it can be checked by hand: one node moves as
+    c t^3 (third divided difference c), so at uniform steps h its BDF2 error estimate is
+    h_eff h (h + h_prev) c = 4/3 h^3 c, here exactly the tolerance; everything else is at rest."""
+    from types import SimpleNamespace
+
+    bound_cls = _multirate_bound().Bound
+    h = 1e-3
+    integrator = SimpleNamespace(mesh=SimpleNamespace(nrow=1, n_elem=2, vmax=1e9), atol=1.0,
+                                 pop_factor=1.0, h_max=1.0, stimulation=lambda: (0.0, np.nan))
+    bound = bound_cls(integrator)
+    c = 0.75 / h ** 3
+    for k in range(1, 6):
+        t = k * h
+        bound.add(t, np.array([0.0, c * t ** 3, 0.0]), np.zeros(2))
+    out = bound.summary()
+    assert out["steps_analysed"] == 2
+    nodes, elements = out["nodes"], out["elements"]
+    # nodes: r = (0, 1, 0) and two CEs at rest; a component at rest may step h_max = 1000 h
+    assert nodes["ideal_per_component_x"] == pytest.approx(5 / (1 + 4 * h))
+    # two-level: the moving node alone at h (1/5 of a full step), the rest 64x longer
+    assert nodes["two_level_alpha1_x"] == pytest.approx(1 / (1 / 64 + 1 / 5))
+    # elements: the two elements either side of the node carry +-1
+    assert elements["ideal_per_component_x"] == pytest.approx(4 / (2 + 2 * h))
+    assert elements["node_error_over_tol"]["median"] == pytest.approx(1.0)
+
+
+def test_multirate_bound_replays_the_run_it_bounds():
+    """The recorded run takes the very steps of the unrecorded one (main() refuses otherwise),
+    and the bounds are ordered: one step per component >= two levels >= two levels at a dearer
+    fast part >= 1."""
+    result = _multirate_bound().main(["--mesh", "4x20"])
+    assert result["steps_analysed"] > 0.9 * result["steps"]
+    for name in ("nodes", "elements"):
+        r = result[name]
+        assert r["ideal_per_component_x"] >= r["two_level_alpha1_x"] >= r["two_level_alpha4_x"] >= 1.0
+    # a pop is local in element lengths, not in node positions
+    assert result["elements"]["failing_at_4x_median"] < result["nodes"]["failing_at_4x_median"]
