@@ -2,10 +2,11 @@
 # config/global.yaml. Merged over both (docs/pipeline.md, "The global sensitivity study"):
 #   snakemake -j2 --configfile config/global.yaml config/global_paper_mesh.yaml -- \
 #       results/global/morris.csv results/global/default_points.csv    # the screening alone
-# The screening takes about an hour here (2 cores): a fifth of its points pop sarcomeres or
-# move fast at 3 um and take minutes each. The Sobol stage and the calibration at this mesh
-# are a cluster run (workflow/profiles/slurm). The results replace those of the 5 x 100 mesh
-# in results/global/ (every point reruns on the change of mesh).
+# The screening takes 45-52 minutes here (2 cores): over a quarter of its points pop sarcomeres
+# or move fast at 3 um and take minutes each (docs/pipeline.md says why it stays over 30). The
+# Sobol stage and the calibration at this mesh are a cluster run (workflow/profiles/slurm). The
+# results replace those of the 5 x 100 mesh in results/global/ (every point reruns on the change
+# of mesh).
 model:
   n_myofibrils: 10
   n_sarcomeres: 200
