@@ -15,16 +15,16 @@ At every accepted step of the activation (with four points of history in the pha
 the local error estimate the step control tests, ``h_eff h (h + h_prev)`` times the third
 divided difference, for every component. It divides that by the tolerance the step was accepted
 at (x ``pop_factor`` while a sarcomere pops), which gives ``r_i <= 1``. Since BDF2's error grows
-as h^3, component i alone could take a step ``m_i = r_i^(-1/3)`` times larger (capped at h_max
-and at 64x).
+as h^3, component i alone could take a step ``m_i = r_i^(-1/3)`` times larger, up to h_max.
 
 - *ideal per-component*: every component takes its own step. Cost per unit time is
   ``sum_i 1/m_i``, against ``n`` for one step size.
 - *two-level*: the ``f`` components with the largest ``r`` keep the small step; the rest take the
   macro step that the (f+1)-th allows, ratio ``m``. Per unit of the single-rate cost that is
-  ``1/m + alpha f / n``, minimised over ``f`` at every step. With ``alpha = 1`` the fast steps
-  cost their share of a full step. With ``alpha = 4`` they cost four times that, for solving the
-  fast subsystem against the rest, which each row's force and the desmin links couple it to.
+  ``1/m + alpha f / n``, minimised over ``f`` at every step (m at most 64). With ``alpha = 1``
+  the fast steps cost their share of a full step. With ``alpha = 4`` they cost four times that,
+  for solving the fast subsystem against the rest, which each row's force and the desmin links
+  couple it to.
 
 Both are bounds. They count accepted steps only (no rejections, no predictor or interpolation
 error, no cost of choosing the fast set), so a working scheme gains less.
