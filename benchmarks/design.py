@@ -53,7 +53,7 @@ def _benchmark(path: Path) -> tuple[float, float]:
     """(seconds, max_rss in MB) of a Snakemake benchmark file."""
     row = pd.read_csv(path, sep="\t").iloc[-1]
     rss = pd.to_numeric(row["max_rss"], errors="coerce")  # '-' where it could not be measured
-    return float(row["s"]), float(rss) if rss == rss else 0.0
+    return float(row["s"]), float(rss) if pd.notna(rss) else 0.0
 
 
 def split(results: Path, cores: int, wall_s: float) -> dict:
@@ -160,11 +160,11 @@ def measure(rev: str, commit: str, workdir: Path, cores: int, configfile: str | 
                     print(f"    {shown} after {time.perf_counter() - t0:.0f} s",
                           file=sys.stderr, flush=True)
     wall = time.perf_counter() - t0
+    text = log.read_text()
     if proc.returncode != 0:
-        tail = log.read_text()[-3000:]
         raise SystemExit(f"snakemake failed at {commit} (exit {proc.returncode}); the end of "
-                         f"{log}:\n{tail}")
-    steps = re.findall(r"(\d+) of (\d+) steps \(100%\) done", log.read_text())
+                         f"{log}:\n{text[-3000:]}")
+    steps = re.findall(r"(\d+) of (\d+) steps \(100%\) done", text)
     results = workdir / "results"
     out = dict(rev=rev, commit=commit, jobs=int(steps[-1][1]) if steps else None,
                **split(results, cores, wall), verdicts=verdicts(results))

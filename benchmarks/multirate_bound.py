@@ -102,15 +102,15 @@ class Bound:
             largest = np.sort(inv_m)[::-1][:MAX_FAST]
             f = np.arange(largest.size)
             ratio = np.maximum(1.0 / np.maximum(largest, 1.0 / MAX_RATIO), 1.0)
-            best = []
+            row = {"ideal": float(inv_m.mean()), "fail2": int((a > 1 / 8).sum()),
+                   "fail4": int((a > 1 / 64).sum()), "n": n}
             for alpha in ALPHAS:
                 cost = 1.0 / ratio + alpha * f / n
                 j = int(np.argmin(cost))
-                best.append((float(cost[j]), int(f[j]), float(ratio[j])))
-            self.rows[name].append((float(inv_m.mean()), *best, int((a > 1 / 8).sum()),
-                                    int((a > 1 / 64).sum()), n))
+                row[alpha] = (float(cost[j]), int(f[j]), float(ratio[j]))
+            self.rows[name].append(row)
             if name == "elements":
-                _, f_fast, ratio_fast = best[-1]
+                _, f_fast, ratio_fast = row[ALPHAS[-1]]
                 slow = np.ones(comp.size, bool)
                 slow[np.argsort(-a)[:f_fast]] = False
                 grown = np.where(slow[:e_elem.size], e_elem * ratio_fast ** 3, e_elem)
@@ -120,16 +120,13 @@ class Bound:
     def summary(self) -> dict:
         out = {}
         for name, rows in self.rows.items():
-            ideal = np.array([r[0] for r in rows])
-            two = [np.array([r[1 + k][0] for r in rows]) for k in range(len(ALPHAS))]
-            fast = np.array([r[len(ALPHAS)][1] for r in rows])
-            ratio = np.array([r[len(ALPHAS)][2] for r in rows])
-            fail2 = np.array([r[-3] for r in rows])
-            fail4 = np.array([r[-2] for r in rows])
+            col = {key: np.array([r[key] for r in rows]) for key in ("ideal", "fail2", "fail4", *ALPHAS)}
+            fast, ratio = col[ALPHAS[-1]][:, 1], col[ALPHAS[-1]][:, 2]  # the dearer fast part's optimum
+            fail2, fail4 = col["fail2"], col["fail4"]
             out[name] = {
-                "components": rows[0][-1],
-                "ideal_per_component_x": float(1 / ideal.mean()),
-                **{f"two_level_alpha{a:g}_x": float(1 / c.mean()) for a, c in zip(ALPHAS, two)},
+                "components": rows[0]["n"],
+                "ideal_per_component_x": float(1 / col["ideal"].mean()),
+                **{f"two_level_alpha{a:g}_x": float(1 / col[a][:, 0].mean()) for a in ALPHAS},
                 "fast_set_median": float(np.median(fast)),
                 "macro_ratio_median": float(np.median(ratio)),
                 "failing_at_2x_median": float(np.median(fail2)),

@@ -1,6 +1,11 @@
+import importlib.util
+from pathlib import Path
+
 import pytest
 
 import fiber
+
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 
 # The longest files first: under pytest-xdist's --dist loadfile every file runs on one worker,
 # in collection order, and a long file dispatched last would leave the other worker idle.
@@ -23,3 +28,16 @@ def small_params():
 @pytest.fixture(scope="session")
 def short_fixed_end():
     return fiber.FixedEnd(activation_duration_s=0.5)
+
+
+@pytest.fixture(scope="session")
+def benchmark_script():
+    """Loads ``benchmarks/<name>.py`` as a module (the scripts are not part of the package)."""
+
+    def load(name):
+        spec = importlib.util.spec_from_file_location(f"benchmark_{name}", BENCHMARKS / f"{name}.py")
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        return module
+
+    return load

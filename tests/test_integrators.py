@@ -282,24 +282,13 @@ def test_non_finite_mesh_constant_is_a_parameter_error(integrator):
         fiber.simulate(fiber.PassiveStretch(), params, fiber.Desmin(), seed=1, integrator=integrator)
 
 
-def _multirate_bound():
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "multirate_bound.py"
-    spec = importlib.util.spec_from_file_location("multirate_bound", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def test_multirate_bound_reads_the_error_the_step_control_tests():
+def test_multirate_bound_reads_the_error_the_step_control_tests(benchmark_script):
     """benchmarks/multirate_bound.py on a history it can be checked by hand: one node moves as
     c t^3 (third divided difference c), so at uniform steps h its BDF2 error estimate is
     h_eff h (h + h_prev) c = 4/3 h^3 c, here exactly the tolerance; everything else is at rest."""
     from types import SimpleNamespace
 
-    bound_cls = _multirate_bound().Bound
+    bound_cls = benchmark_script("multirate_bound").Bound
     h = 1e-3
     integrator = SimpleNamespace(mesh=SimpleNamespace(nrow=1, n_elem=2, vmax=1e9), atol=1.0,
                                  pop_factor=1.0, h_max=1.0, stimulation=lambda: (0.0, np.nan))
@@ -320,11 +309,11 @@ def test_multirate_bound_reads_the_error_the_step_control_tests():
     assert elements["node_error_over_tol"]["median"] == pytest.approx(1.0)
 
 
-def test_multirate_bound_replays_the_run_it_bounds():
+def test_multirate_bound_replays_the_run_it_bounds(benchmark_script):
     """The recorded run takes the very steps of the unrecorded one (main() refuses otherwise),
     and the bounds are ordered: one step per component >= two levels >= two levels at a dearer
     fast part >= 1."""
-    result = _multirate_bound().main(["--mesh", "4x20"])
+    result = benchmark_script("multirate_bound").main(["--mesh", "4x20"])
     assert result["steps_analysed"] > 0.9 * result["steps"]
     for name in ("nodes", "elements"):
         r = result[name]

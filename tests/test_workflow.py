@@ -249,19 +249,10 @@ def test_workflow_and_run_one_give_identical_results(smoke):
     assert result.summary["final_mean_stagger_um"] == meta["summary"]["final_mean_stagger_um"]
 
 
-def _design_benchmark():
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("design_benchmark", REPO / "benchmarks" / "design.py")
-    design = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(design)
-    return design
-
-
-def test_every_job_has_a_benchmark_and_the_design_benchmark_splits_them(smoke):
+def test_every_job_has_a_benchmark_and_the_design_benchmark_splits_them(smoke, benchmark_script):
     """benchmarks/design.py reads the finished workflow's own files: one benchmark next to
     every job's log, one summary line per run in its batch's log."""
-    design = _design_benchmark()
+    design = benchmark_script("design")
     repo, elapsed = smoke
     res = repo / "results"
     split = design.split(res, 2, elapsed)
@@ -278,8 +269,9 @@ def test_every_job_has_a_benchmark_and_the_design_benchmark_splits_them(smoke):
     assert design.verdicts(res) == report["verdict"].value_counts().to_dict()
 
 
-def test_design_benchmark_compares_tables_without_their_run_times(smoke, tmp_path):
-    design = _design_benchmark()
+def test_design_benchmark_compares_tables_without_their_run_times(smoke, tmp_path,
+                                                                  benchmark_script):
+    design = benchmark_script("design")
     repo, _ = smoke
     before = design.table_digests(repo / "results")
     stress = pd.read_parquet(repo / "results" / "tables" / "fixed_end_stress.parquet")
