@@ -5,7 +5,7 @@ loops against the general ones, on the same matrix.
 
 Builds the wild-type fiber (seed 1) in equilibrium at 3.4 um, assembles the default
 integrator's Newton matrix ``A/h + K`` with the CEs fully active (h = 70 us, a step inside a
-pop), and times :func:`fiber.linalg.banded.cholesky` (which takes the fixed-bandwidth copy for
+pop), and times :func:`fiber.numerics.linalg.banded.cholesky` (which takes the fixed-bandwidth copy for
 the paper's 12-row sheet) against the general column loop (``_full_columns`` with the
 bandwidth as a run-time value) and LAPACK's ``dpbtrf`` through scipy, each on a fresh copy of
 the matrix, median of ``--repeats`` calls on one core. Prints one JSON line per method with
@@ -39,8 +39,9 @@ from numba import njit  # noqa: E402
 from scipy.linalg import lapack  # noqa: E402
 
 import fiber  # noqa: E402
-from fiber.kernels import assemble_implicit  # noqa: E402
-from fiber.linalg.banded import (  # noqa: E402
+from fiber.mesh import build, lattice_of  # noqa: E402
+from fiber.numerics.kernels import assemble_implicit  # noqa: E402
+from fiber.numerics.linalg.banded import (  # noqa: E402
     _backward,
     _forward,
     _full_columns,
@@ -50,7 +51,6 @@ from fiber.linalg.banded import (  # noqa: E402
     cholesky,
     solve,
 )
-from fiber.mesh import build, lattice_of  # noqa: E402
 
 
 def newton_matrix(rows: int, sarcomeres: int) -> np.ndarray:

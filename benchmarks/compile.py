@@ -5,8 +5,8 @@ empty unless the case says otherwise), so nothing a developer has cached counts:
 
 - ``warmup --integrator default --no-sparse``: cold, the workflow's compile job for a design
   of the default integrator without pcg or mg (the paper's config);
-- ``warmup --no-sparse``: ``python -m fiber.warmup --no-sparse`` cold (both integrators);
-- ``warmup``: ``python -m fiber.warmup`` cold (every path, as for the scale study);
+- ``warmup --no-sparse``: ``python -m fiber.numerics.warmup --no-sparse`` cold (both integrators);
+- ``warmup``: ``python -m fiber.numerics.warmup`` cold (every path, as for the scale study);
 - ``fiber run (cold)``: ``fiber run fixed-end`` (10 x 200) cold: the first run after an install;
 - ``fiber run (warm)``: the same again in the cache the cold run left.
 
@@ -38,7 +38,7 @@ def _timed(cmd: list[str], cache: str, cwd: str) -> float:
 def measure() -> dict[str, float]:
     with tempfile.TemporaryDirectory() as tmp:  # a new, empty cache directory per case
         run = [FIBER, "run", "fixed-end", "--out", os.path.join(tmp, "run.parquet")]
-        warmup = [sys.executable, "-m", "fiber.warmup"]
+        warmup = [sys.executable, "-m", "fiber.numerics.warmup"]
         times = {
             "warmup --integrator default --no-sparse": _timed(
                 warmup + ["--integrator", "default", "--no-sparse"], os.path.join(tmp, "d"), tmp),

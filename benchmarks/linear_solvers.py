@@ -7,15 +7,15 @@
 ``dump`` runs the default fixed-end protocol (wild type, seed 1) with the ``mg`` solve and
 stores the Newton matrix ``A/h + K`` and residual of the state at the end of the passive
 stretch and 0.01, 0.1 and 1 s into the activation, in the sparse storage of
-:mod:`fiber.linalg.sparse` (``ab``, ``lk``, ``la``, ``lb``, ``nrow``, ``rhs``). ``bench``
+:mod:`fiber.numerics.linalg.sparse` (``ab``, ``lk``, ``la``, ``lb``, ``nrow``, ``rhs``). ``bench``
 solves each to the integrator's default relative residual 1e-6 and prints one JSON line per
 (matrix, method): iterations, setup and solve seconds (best of ``--reps``), the method's
 memory (MB: its arrays, or the factor / hierarchy of a library reference) and the achieved
 relative residual. Times are CPU seconds of this process (the machine may be shared).
 Methods:
 
-- ``pcg``: CG with the row-block (tridiagonal) preconditioner, :func:`fiber.linalg.sparse.pcg`;
-- ``mg``: CG with the V-cycle across the rows, :func:`fiber.linalg.multigrid.mgpcg`
+- ``pcg``: CG with the row-block (tridiagonal) preconditioner, :func:`fiber.numerics.linalg.sparse.pcg`;
+- ``mg``: CG with the V-cycle across the rows, :func:`fiber.numerics.linalg.multigrid.mgpcg`
   (``mg2``: two smoothing sweeps; ``mgw9``: damping 0.9);
 - ``superlu``: scipy's sparse LU (COLAMD), a direct solve, up to ``--direct-max`` unknowns;
 - ``pyamg``: pyamg smoothed aggregation as CG preconditioner (if pyamg is importable; it is
@@ -75,9 +75,9 @@ def _wild_type_mesh(case: str):
 
 def dump(case: str, out: Path, solver: str = "mg") -> list[Path]:
     import fiber
-    from fiber.kernels import activation, assemble_implicit
-    from fiber.protocols import phases
-    from fiber.solvers import make_integrator
+    from fiber.model.protocols import phases
+    from fiber.numerics.kernels import activation, assemble_implicit
+    from fiber.numerics.solvers import make_integrator
 
     geometry, R, N, lat, mesh, init = _wild_type_mesh(case)
     n = mesh.nrow * (N + 1)
@@ -123,7 +123,7 @@ def dump_stretched(case: str, out: Path, sl_um: float = 3.0,
     (h = 0.01 s, CE lengths 10 nm short of their sarcomeres), the residual of a random
     history (all wavelengths, so harder than a run's). For sizes where running to
     the real states costs too long; ``*_stretched*`` in the file name."""
-    from fiber.kernels import activation, assemble_implicit
+    from fiber.numerics.kernels import activation, assemble_implicit
 
     geometry, R, N, lat, mesh, init = _wild_type_mesh(case)
     n = mesh.nrow * (N + 1)
@@ -171,7 +171,7 @@ def _best(fn, reps):
 
 
 def bench(path: Path, methods, reps: int, direct_max: int, amg_max: int):
-    from fiber.linalg import multigrid, sparse
+    from fiber.numerics.linalg import multigrid, sparse
 
     z = np.load(path)
     ab, lk, la, lb, nrow, b = z["ab"], z["lk"], z["la"], z["lb"], int(z["nrow"]), z["rhs"]

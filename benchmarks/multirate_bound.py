@@ -56,7 +56,7 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 import fiber  # noqa: E402
-from fiber.solvers import implicit  # noqa: E402
+from fiber.numerics.solvers import implicit  # noqa: E402
 
 ALPHAS = (1.0, 4.0)
 MAX_RATIO = 64.0
@@ -146,7 +146,7 @@ def _case(args):
         rows, cols = args.mesh
         return (fiber.FixedEnd(sl_activation_um=args.sl_activation_um),
                 fiber.Params.create(n_myofibrils=rows, n_sarcomeres=cols))
-    from fiber.global_sensitivity.study import GlobalStudy
+    from fiber.studies.global_sensitivity.study import GlobalStudy
     study = GlobalStudy.from_yaml("config/config.yaml", "config/global.yaml",
                                   "config/global_paper_mesh.yaml")
     point = study.points("morris")[args.morris_point]

@@ -24,11 +24,11 @@ import scipy.sparse as sp
 from scipy.integrate import solve_ivp
 
 import fiber
-from fiber import observables as obs
-from fiber.kernels import activation, damping_matrix, elastic_forces, grip_terms
-from fiber.linalg.banded import cholesky, solve
 from fiber.mesh import build, lattice_of
-from fiber.protocols import phases
+from fiber.model.protocols import phases
+from fiber.numerics.kernels import activation, damping_matrix, elastic_forces, grip_terms
+from fiber.numerics.linalg.banded import cholesky, solve
+from fiber.run import observables as obs
 
 
 class PeerModel:

@@ -10,7 +10,7 @@ activation, seed 1) in a subprocess of its own, after a warm-up on a tiny fiber 
 compilation is timed, and reports: unknowns (nodes), rows of the cross-section, steps,
 Newton and PCG iterations, wall time, CPU time of the process (the fairer figure on a
 shared machine), time per step, the peak resident memory of the process
-and the memory :mod:`fiber.memory` estimated. One JSON line per run on stdout (and in
+and the memory :mod:`fiber.numerics.memory` estimated. One JSON line per run on stdout (and in
 ``--out``), so a long sweep can be followed and resumed.
 """
 
@@ -29,9 +29,9 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 def _one(case: str, desmin: str) -> dict:
     import fiber
-    from fiber.memory import estimate_bytes
     from fiber.mesh import lattice_of
-    from fiber.solvers import implicit
+    from fiber.numerics.memory import estimate_bytes
+    from fiber.numerics.solvers import implicit
 
     geometry, size, solver = case.split(":")
     R, N = (int(v) for v in size.split("x"))

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fiber import observables as obs
+from fiber.run import observables as obs
 
 
 def assert_force_balance(solver, rtol: float = 1e-6) -> None:

@@ -1,4 +1,4 @@
-"""Numba cache statistics of a subprocess, for the tests of fiber.jit_cache and fiber.warmup."""
+"""Numba cache statistics of a subprocess, for the tests of fiber.numerics.jit_cache and fiber.numerics.warmup."""
 
 # Appended to a script that has run simulations: prints, as JSON, where fiber was imported from,
 # how many package kernels were loaded from the cache, and which ones were compiled instead.

@@ -1,4 +1,4 @@
-"""fiber.aggregate: Welch tests, attenuation, desmin summary and run reduction."""
+"""fiber.studies.paper.aggregate: Welch tests, attenuation, desmin summary and run reduction."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pytest
 from scipy import stats
 
 import fiber
-from fiber import aggregate as A
+from fiber.studies.paper import aggregate as A
 
 
 @pytest.mark.parametrize("na, nb, shift", [(10, 10, 0.5), (5, 12, -1.0), (3, 3, 0.0)])

@@ -6,8 +6,9 @@ import pytest
 from PIL import Image
 
 import fiber
-from fiber import animation, cli
-from fiber.study import RunSpec, run_one
+from fiber import cli
+from fiber.run import animation
+from fiber.studies.specs import RunSpec, run_one
 
 SHORT = fiber.FixedEnd(activation_duration_s=0.2)
 PLANAR = fiber.Params(n_myofibrils=4, n_sarcomeres=20)

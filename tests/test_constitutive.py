@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fiber.constitutive import (
+from fiber.model.constitutive import (
     desmin_extension,
     desmin_extension_curve,
     force_velocity,
@@ -13,7 +13,7 @@ from fiber.constitutive import (
     passive_tension,
     solve_contractile,
 )
-from fiber.params import Params
+from fiber.model.params import Params
 
 D = Params().derived()
 PTS, VALS = np.array(D.lt_points_um), np.array(D.lt_values)

@@ -1,4 +1,4 @@
-"""fiber.design: the runs of a configuration, the same for the workflow and a notebook."""
+"""fiber.studies.paper.design: the runs of a configuration, the same for the workflow and a notebook."""
 
 from pathlib import Path
 
@@ -6,7 +6,7 @@ import pytest
 import yaml
 
 import fiber
-from fiber.design import Design, DesignError
+from fiber.studies.paper.design import Design, DesignError
 
 REPO = Path(__file__).resolve().parents[1]
 SMOKE = yaml.safe_load((REPO / "config" / "smoke.yaml").read_text())
@@ -73,7 +73,7 @@ def test_specs_hold_what_the_run_is_and_the_study_labels(design):
 
 def test_a_notebook_reproduces_a_pipeline_run(design, tmp_path):
     """The design's spec of a path is the job's spec: run_one gives that file's run."""
-    from fiber.study import run_one
+    from fiber.studies.specs import run_one
     path = "results/runs/desmin/0.1/central/seed1.parquet"
     a = run_one(design.spec(path))
     b = run_one(Design(SMOKE).spec(path))  # rebuilt from the config: the same spec
@@ -113,7 +113,7 @@ def test_the_paper_design_from_its_file():
 
 
 def test_the_calibration_sweeps_around_a_design(design):
-    from fiber import calibration
+    from fiber.studies.paper import calibration
 
     specs = calibration.specs(calibration.OPEN_CONSTANTS[:1], seeds=(1,), design=design)
     assert len(specs) == 2 * len(calibration.OPEN_CONSTANTS[0].values)

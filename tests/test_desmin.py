@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import fiber
-from fiber.desmin import placement_vector
+from fiber.model.desmin import placement_vector
 
 R, N, SD = 10, 200, 200.0
 TOTAL = (R + 1) * (N - 1)
@@ -65,7 +65,7 @@ def test_placement_matches_literal_redraw_in_distribution():
             if 0 <= k < total:
                 taken.add(k)
         literal[list(taken)] += 1
-    from fiber.desmin import draw_links
+    from fiber.model.desmin import draw_links
     ours = np.zeros(total)
     for s in range(3000):
         ours[draw_links(total, count, "central", sd, np.random.default_rng(s))] += 1

@@ -10,11 +10,11 @@ import pytest
 from invariants import assert_force_balance
 
 import fiber
-from fiber import observables as obs
-from fiber.kernels import activation, drive
 from fiber.mesh import build
-from fiber.protocols import Eccentric, phases
-from fiber.solvers import PartitionedIntegrator, make_integrator
+from fiber.model.protocols import Eccentric, phases
+from fiber.numerics.kernels import activation, drive
+from fiber.numerics.solvers import PartitionedIntegrator, make_integrator
+from fiber.run import observables as obs
 
 TINY = dict(n_contractions=3, isometric_s=0.1, relax_s=0.1, hold_s=0.05)  # default 4 s rests
 
@@ -192,7 +192,7 @@ def test_link_forces_are_eq1_and_ecm_links_are_the_interface_ones(params):
     x = x + np.random.default_rng(0).normal(0, 0.05, x.size)
     links = mesh.links
     d = x[links.b] - x[links.a]
-    expected = links.k * fiber.constitutive.desmin_extension_curve(d, links.rest)
+    expected = links.k * fiber.model.constitutive.desmin_extension_curve(d, links.rest)
     assert np.allclose(obs.link_forces(x, mesh), expected)
     ecm = obs.ecm_links(mesh)
     # the planar sheet: 2 of the R + 1 interfaces touch an ECM row, N - 1 links each

@@ -1,4 +1,4 @@
-"""The eccentric study (fiber.eccentric): its design, statistics, verdict rules and workflow."""
+"""The eccentric study (fiber.studies.eccentric): its design, statistics, verdict rules and workflow."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ import pandas as pd
 import pytest
 import yaml
 
-from fiber.design import DesignError
-from fiber.eccentric import EccentricStudy
-from fiber.eccentric import analysis as ea
+from fiber.studies.eccentric import EccentricStudy
+from fiber.studies.eccentric import analysis as ea
+from fiber.studies.paper.design import DesignError
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -136,7 +136,7 @@ def test_eccentric_smoke_workflow(tmp_path):
         assert (repo / f"results/eccentric/figures/{fig}.png").stat().st_size > 10_000
     assert not (repo / "results/validation.md").exists()
     # nothing left to do, and an edit of the report reruns the page, no simulation
-    report = repo / "src/fiber/eccentric/report.py"
+    report = repo / "src/fiber/studies/eccentric/report.py"
     report.write_text(report.read_text() + "\n# edited\n")
     rules = {r for r, _ in _dry_jobs(repo, "config/eccentric_smoke.yaml")}
     assert rules and not any(r.startswith("eccentric_simulate") for r in rules)

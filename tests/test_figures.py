@@ -8,7 +8,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
-from fiber import figures  # noqa: E402
+from fiber.studies.paper import figures  # noqa: E402
 
 
 def _lt_stats(sl):

@@ -1,4 +1,4 @@
-"""The global study (fiber.global_sensitivity): factors, design, points, SALib analysis, workflow."""
+"""The global study (fiber.studies.global_sensitivity): factors, design, points, SALib analysis, workflow."""
 
 from __future__ import annotations
 
@@ -11,12 +11,13 @@ import pytest
 import yaml
 
 import fiber
-from fiber import constitutive, validation
-from fiber.design import DesignError
 from fiber.errors import SimulationError
-from fiber.global_sensitivity import FACTORS, OUTPUTS, GlobalStudy, analysis, evaluate
-from fiber.global_sensitivity import factors as ff
-from fiber.plausibility import parameter_warnings
+from fiber.model import constitutive
+from fiber.model.plausibility import parameter_warnings
+from fiber.studies.global_sensitivity import FACTORS, OUTPUTS, GlobalStudy, analysis, evaluate
+from fiber.studies.global_sensitivity import factors as ff
+from fiber.studies.paper import validation
+from fiber.studies.paper.design import DesignError
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIG = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
@@ -310,7 +311,7 @@ def test_a_choice_factor_the_sobol_sample_never_switches_is_unresolved_not_zero(
 def test_the_morris_figure_draws_every_factor_group_and_no_input_descriptor():
     import matplotlib
     matplotlib.use("Agg")
-    from fiber.global_sensitivity import report
+    from fiber.studies.global_sensitivity import report
 
     one_each = [next(f.name for f in FACTORS if f.group == g) for g in ff.GROUPS]
     rows = [dict(output=out, factor=n, mu=1.0, mu_star=1.0 + i, sigma=0.5, mu_star_conf=0.1,
@@ -325,7 +326,7 @@ def test_the_morris_figure_draws_every_factor_group_and_no_input_descriptor():
 # ------------------------------------------------------------------ joint calibration
 
 def test_violation_is_zero_exactly_inside_every_target_interval():
-    from fiber.global_sensitivity import calibration as cal
+    from fiber.studies.global_sensitivity import calibration as cal
 
     inside = {"deficit_percent": 20.0, "att_ecm_1": 40.0, "att_random_1": 10.0, "att_central_1": 0.0,
               "att_ecm_50": 97.0, "att_random_50": 88.0, "att_central_90": 90.0, "att_interfaces": 95.0,
@@ -351,7 +352,7 @@ def test_implausibility_is_zero_exactly_for_plausible_sets_and_grows_outside_the
 
 
 def test_candidates_are_the_plausible_points_passing_the_most():
-    from fiber.global_sensitivity import calibration as cal
+    from fiber.studies.global_sensitivity import calibration as cal
 
     inside = {"deficit_percent": 20.0, "att_ecm_1": 40.0, "att_random_1": 10.0, "att_central_1": 0.0,
               "att_ecm_50": 97.0, "att_random_50": 88.0, "att_central_90": 90.0, "att_interfaces": 95.0,
@@ -387,7 +388,7 @@ def test_unit_of_inverts_every_factor_at_the_default_set():
 def test_the_surrogate_finds_a_set_meeting_a_target_the_samples_bracket():
     """A synthetic landscape: the deficit grows with the desmin modulus; the optimiser must
     put it inside 10-30 % and say so in its prediction."""
-    from fiber.global_sensitivity import calibration as cal
+    from fiber.studies.global_sensitivity import calibration as cal
 
     c = _config(factors=["desmin_spring_nN_per_um", "tendon_length_um"], morris={"trajectories": 10})
     study = GlobalStudy(c)
@@ -439,14 +440,14 @@ def test_global_smoke_workflow_and_its_reruns(tmp_path):
 
     # editing the analysis reruns the analyses and the page, and the Sobol points, whose rows
     # follow the screening's (regenerated) selection, but no Morris or default point
-    path = repo / "src/fiber/global_sensitivity/analysis.py"
+    path = repo / "src/fiber/studies/global_sensitivity/analysis.py"
     path.write_text(path.read_text() + "\n# edited\n")
     rules = {r for r, _ in _dry_jobs(repo, "config/global_smoke.yaml")}
     assert rules == {"global_default", "global_screening", "global_point_sobol", "global_sobol",
                      "global_calibration", "global_report", "all"}
-    path = repo / "src/fiber/global_sensitivity/report.py"
+    path = repo / "src/fiber/studies/global_sensitivity/report.py"
     path.write_text(path.read_text() + "\n# edited\n")
-    (repo / "src/fiber/global_sensitivity/analysis.py").write_text(
-        (REPO / "src/fiber/global_sensitivity/analysis.py").read_text())
+    (repo / "src/fiber/studies/global_sensitivity/analysis.py").write_text(
+        (REPO / "src/fiber/studies/global_sensitivity/analysis.py").read_text())
     rules = {r for r, _ in _dry_jobs(repo, "config/global_smoke.yaml")}
     assert rules == {"global_report", "all"}

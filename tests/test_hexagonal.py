@@ -12,11 +12,11 @@ from invariants import assert_force_balance
 
 import fiber
 from fiber.cli import main
-from fiber.desmin import planar_pair_distance
-from fiber.linalg import sparse
 from fiber.mesh import build, hexagonal_lattice, lattice_of, planar_lattice
 from fiber.mesh.lattice import v_order
-from fiber.solvers import make_integrator
+from fiber.model.desmin import planar_pair_distance
+from fiber.numerics.linalg import sparse
+from fiber.numerics.solvers import make_integrator
 
 HEX7 = fiber.Params(geometry="hexagonal", n_myofibrils=7, n_sarcomeres=20)
 HEX19 = fiber.Params(geometry="hexagonal", n_myofibrils=19, n_sarcomeres=30)
@@ -111,7 +111,7 @@ def test_hexagonal_placement_ranks_links_by_distance_from_the_ecm():
     # evaluates the force-velocity law in the reduced velocity (N-2; 0.1 central:
     # 250.96142645582873, +3.2e-12; the others within 1e-12 both times); before, since
     # the banded factor got its fixed-bandwidth copy and the
-    # phase loop moved to fiber.stepping (bandwidth 8 here takes the general loop; the paper's
+    # phase loop moved to fiber.numerics.stepping (bandwidth 8 here takes the general loop; the paper's
     # 12 is bit-identical), a round-off change of at most 1.7e-12 (0.1 central: 250.9614264562506, stagger 0.12470725058956315);
     # before, since the CE lengths follow Newton's last update linearly (docs/model.md N-3),
     # which moved them by at most 4e-6 (stress) and 1.3e-5 (stagger) (the error estimate's

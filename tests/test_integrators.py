@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import fiber
-from fiber.solvers import make_integrator
+from fiber.numerics.solvers import make_integrator
 
 TINY = fiber.Params(n_myofibrils=3, n_sarcomeres=10)
 QUICK = fiber.FixedEnd(sl_activation_um=2.8, activation_duration_s=0.3)
@@ -99,9 +99,9 @@ def _tiny_state(params=TINY, mean_sl_um=2.6):
 
 def _newton_once(mesh, x, x_hist, grips, lce_hist, lce, p_act_nN, solver="banded", tol=1e-8,
                  contraction=None):
-    from fiber.solvers.implicit import _newton
+    from fiber.numerics.solvers.implicit import _newton
     n = x.size
-    from fiber.linalg import multigrid
+    from fiber.numerics.linalg import multigrid
     if solver in ("pcg", "mg"):
         levels = (multigrid.build(mesh.nrow, mesh.n_elem + 1, mesh.links.a, mesh.links.b,
                                   coarsest_rows=1)
@@ -120,7 +120,7 @@ def _newton_once(mesh, x, x_hist, grips, lce_hist, lce, p_act_nN, solver="banded
 def test_newton_does_not_count_a_nan_update_as_converged(solver):
     """One NaN in the history: the residual is NaN while A/h + K stays SPD. The solve spreads
     the NaN to every update and max(0, NaN) = 0 would pass the convergence test."""
-    from fiber.solvers.implicit import BAD_FORCE
+    from fiber.numerics.solvers.implicit import BAD_FORCE
     mesh, x, lce, grips = _tiny_state()
     x_hist = x.copy()
     x_hist[5 * mesh.nrow + 2] = np.nan  # row 2, column 5
@@ -130,7 +130,7 @@ def test_newton_does_not_count_a_nan_update_as_converged(solver):
 
 
 def test_newton_refuses_a_nan_contractile_history():
-    from fiber.solvers.implicit import CONVERGED
+    from fiber.numerics.solvers.implicit import CONVERGED
     mesh, x, lce, grips = _tiny_state()
     lce_hist = lce.copy()
     q = 1 * TINY.n_sarcomeres + 3  # myofibril 2 (mesh row 2), element 3
@@ -149,7 +149,7 @@ def test_newton_stops_after_one_update_only_when_its_contraction_predicts_conver
     solve, one update from a start near the solution is enough (the iteration that would only
     show it was small is spared) and leaves the state within the tolerance; from a start far
     off, or with c not yet measured, Newton iterates as before (docs/model.md N-3)."""
-    from fiber.solvers.implicit import CONVERGED
+    from fiber.numerics.solvers.implicit import CONVERGED
     mesh, x0, lce0, grips = _tiny_state()
     exact, lce_exact = x0.copy(), lce0.copy()
     assert _newton_once(mesh, exact, x0, grips, lce0.copy(), lce_exact, 50.0, tol=1e-13)[2] == CONVERGED
@@ -175,7 +175,7 @@ def test_newton_stops_after_one_update_only_when_its_contraction_predicts_conver
 def test_error_estimate_difference_is_the_leading_coefficient(m):
     """The local error estimate's highest divided difference through m + 1 unevenly spaced
     points of a degree-m polynomial is its leading coefficient, for every component."""
-    from fiber.solvers.implicit import _highest_difference
+    from fiber.numerics.solvers.implicit import _highest_difference
     rng = np.random.default_rng(m)
     ts = np.cumsum(rng.uniform(1e-4, 3e-3, m + 1)) + 2.0
     coeffs = rng.normal(size=(m + 1, 5)) * np.logspace(m, 0, m + 1)[:, None]

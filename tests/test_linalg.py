@@ -1,4 +1,4 @@
-"""The multigrid-preconditioned CG (fiber.linalg.multigrid) against direct solves (N-7).
+"""The multigrid-preconditioned CG (fiber.numerics.linalg.multigrid) against direct solves (N-7).
 
 Random structured SPD systems (rows of tridiagonal chains, links between rows of a column)
 and a real Newton matrix of a small hexagonal bundle, the hierarchy's Galerkin operators
@@ -12,9 +12,9 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 import fiber
-from fiber.kernels import assemble_implicit
-from fiber.linalg import choose, multigrid, sparse
 from fiber.mesh import build, lattice_of
+from fiber.numerics.kernels import assemble_implicit
+from fiber.numerics.linalg import choose, multigrid, sparse
 
 HEX19 = fiber.Params(geometry="hexagonal", n_myofibrils=19, n_sarcomeres=30)
 

@@ -7,16 +7,16 @@ import pytest
 from scipy.linalg import cholesky_banded, solveh_banded
 
 import fiber
-from fiber.constitutive import (
+from fiber.mesh import build
+from fiber.model.constitutive import (
     desmin_extension,
     force_velocity,
     length_tension,
     passive_tension,
     solve_contractile,
 )
-from fiber.kernels import advance_contractile, assemble_implicit, elastic_forces
-from fiber.linalg.banded import PAPER_BANDWIDTH, add_spring, cholesky, solve
-from fiber.mesh import build
+from fiber.numerics.kernels import advance_contractile, assemble_implicit, elastic_forces
+from fiber.numerics.linalg.banded import PAPER_BANDWIDTH, add_spring, cholesky, solve
 
 # --- banded Cholesky (storage ab[i, d] = M[i + d, i], the transpose of LAPACK's lower form) ---
 

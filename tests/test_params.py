@@ -5,8 +5,8 @@ import math
 import pytest
 
 import fiber
-from fiber.parameter_sets import meyer2010
-from fiber.params import relevant_fields
+from fiber.model.parameter_sets import meyer2010
+from fiber.model.params import relevant_fields
 
 
 def test_defaults_are_table1():
@@ -99,6 +99,6 @@ def test_non_finite_protocol_and_desmin_fields_are_refused_by_name(cls, field, v
 
 
 def test_protocol_dict_refuses_non_finite():
-    from fiber.protocols import protocol_from_dict
+    from fiber.model.protocols import protocol_from_dict
     with pytest.raises(fiber.ParameterError, match="sl_activation_um.*finite"):
         protocol_from_dict({"kind": "fixed-end", "sl_activation_um": "inf"})

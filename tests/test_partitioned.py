@@ -1,17 +1,17 @@
-"""Integrating independent row groups apart (fiber.solvers.partitioned, docs/model.md N-6)."""
+"""Integrating independent row groups apart (fiber.numerics.solvers.partitioned, docs/model.md N-6)."""
 
 import numpy as np
 import pytest
 
 import fiber
 from fiber.mesh import build
-from fiber.solvers import (
+from fiber.numerics.solvers import (
     ImplicitIntegrator,
     PaperIntegrator,
     PartitionedIntegrator,
     make_integrator,
 )
-from fiber.solvers.partitioned import row_groups
+from fiber.numerics.solvers.partitioned import row_groups
 
 SMALL = fiber.Params(n_myofibrils=4, n_sarcomeres=20)
 SHORT = fiber.FixedEnd(sl_activation_um=3.2, activation_duration_s=0.3)

@@ -7,9 +7,9 @@ import pytest
 from invariants import assert_force_balance
 
 import fiber
-from fiber import observables as obs
 from fiber.mesh import build
-from fiber.solvers import make_integrator
+from fiber.numerics.solvers import make_integrator
+from fiber.run import observables as obs
 
 
 def _start(params, desmin=1.0, seed=0, mean_sl=2.2):
@@ -101,13 +101,13 @@ def test_linear_ecm_is_stress_free_at_rest_and_hookean():
     # 743 kPa at SL_max on the ECM area, as the documented ECM law says
     sl_max = params.ecm_sl_max_um
     assert d.k_ecm_linear_nN_per_um * (sl_max - 2.2) == pytest.approx(743 * 0.1 * 0.6)
-    law = fiber.constitutive.ecm_stress_curve(np.array([2.2, sl_max]), params)
+    law = fiber.model.constitutive.ecm_stress_curve(np.array([2.2, sl_max]), params)
     assert law == pytest.approx([0.0, 743.0])
     # the Hookean modulus: 743 kPa over the strain (SL_max - 2.2) / 2.2
-    assert fiber.constitutive.ecm_modulus_MPa(3.0, params) == pytest.approx(0.743 * 2.2 / (sl_max - 2.2))
+    assert fiber.model.constitutive.ecm_modulus_MPa(3.0, params) == pytest.approx(0.743 * 2.2 / (sl_max - 2.2))
     assert expected / d.area_ecm_um2 == pytest.approx(
-        fiber.constitutive.ecm_stress_curve(1.1 * mesh.lin_rest[0], params)
-        - fiber.constitutive.ecm_stress_curve(mesh.lin_rest[0], params))
+        fiber.model.constitutive.ecm_stress_curve(1.1 * mesh.lin_rest[0], params)
+        - fiber.model.constitutive.ecm_stress_curve(mesh.lin_rest[0], params))
     solver = make_integrator("default", mesh)
     solver.start_phase(0.0, x, lce, grips, (0.0, 0.0), None)
     solver.advance_to(0.05)
@@ -116,7 +116,7 @@ def test_linear_ecm_is_stress_free_at_rest_and_hookean():
 
 def test_exponential_ecm_law_passes_through_its_anchor():
     p = fiber.Params(ecm_model="exponential", ecm_sl_max_um=5.0, ecm_lambda_um=0.5)
-    s = fiber.constitutive.ecm_stress_curve(np.array([5.0, 4.5]), p)
+    s = fiber.model.constitutive.ecm_stress_curve(np.array([5.0, 4.5]), p)
     assert s == pytest.approx([743.0, 743.0 * math.exp(-1.0)])
 
 

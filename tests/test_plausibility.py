@@ -7,8 +7,9 @@ import pandas as pd
 import pytest
 
 import fiber
-from fiber import plausibility, sensitivity
-from fiber.parameter_sets.meyer2010 import PLAUSIBLE_RANGES
+from fiber.model import plausibility
+from fiber.model.parameter_sets.meyer2010 import PLAUSIBLE_RANGES
+from fiber.studies.paper import sensitivity
 
 SMALL = dict(n_myofibrils=4, n_sarcomeres=20)
 

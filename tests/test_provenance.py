@@ -17,8 +17,9 @@ import pytest
 from jit_stats import CACHE_STATS
 
 import fiber
-from fiber import aggregate as A
-from fiber import jit_cache, provenance
+from fiber import provenance
+from fiber.numerics import jit_cache
+from fiber.studies.paper import aggregate as A
 
 REPO = Path(__file__).resolve().parents[1]
 PYTHON = sys.executable
@@ -57,8 +58,8 @@ print(json.dumps({"file": fiber.__file__, "stress": r.time_series["stress_kPa"].
 """
 
 
-def _fingerprint(src: Path, part: str = "simulation") -> str:
-    code = f"from fiber import provenance; print(provenance.source_fingerprint({part!r}))"
+def _fingerprint(src: Path) -> str:
+    code = "from fiber import provenance; print(provenance.source_fingerprint())"
     proc = subprocess.run([PYTHON, "-c", code], env=_env(src), capture_output=True, text=True,
                           timeout=120)
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -77,18 +78,18 @@ def test_editing_a_law_recompiles_the_kernels_that_inline_it(tmp_path):
     shutil.copytree(REPO / "src" / "fiber", src / "fiber", ignore=IGNORE)
     before = _run_copy(src)  # the code of the original: its kernels, compiled or cached
     assert Path(before["file"]).is_relative_to(src)
-    _edit(src / "fiber" / "constitutive.py", DOUBLE_PASSIVE)
+    _edit(src / "fiber" / "model" / "constitutive.py", DOUBLE_PASSIVE)
     after = _run_copy(src)  # kernels.py is unchanged: numba alone would load its old code
     assert after["stress"] != before["stress"], "the kernels kept the old passive law"
 
 
 def test_package_kernels_are_stamped_other_functions_are_not(tmp_path):
-    from fiber import kernels
+    from fiber.numerics import kernels
     locator = kernels.elastic_forces._cache._impl.locator
     assert isinstance(locator, jit_cache.PackageCacheLocator)
-    assert locator.get_source_stamp() == ("fiber", provenance.source_fingerprint("simulation"))
-    stamp = provenance.source_fingerprint("simulation")
-    assert Path(locator.get_cache_path()) == Path(jit_cache.cache_root()) / stamp
+    assert locator.get_source_stamp() == ("fiber", provenance.source_fingerprint())
+    stamp = provenance.source_fingerprint()
+    assert Path(locator.get_cache_path()) == Path(jit_cache.cache_root()) / stamp / "numerics"
     (tmp_path / "elsewhere.py").write_text(
         "from numba import njit\n\n@njit(cache=True)\ndef f(x):\n    return x\n")
     spec = importlib.util.spec_from_file_location("elsewhere", tmp_path / "elsewhere.py")
@@ -107,7 +108,7 @@ fiber.simulate(fiber.FixedEnd(sl_activation_um=2.6, activation_duration_s=0.05),
 
 
 def test_a_copy_of_the_code_elsewhere_loads_the_kernels_compiled_for_it(tmp_path):
-    """The cache is keyed by the code's fingerprint, not the source's path (fiber.jit_cache):
+    """The cache is keyed by the code's fingerprint, not the source's path (fiber.numerics.jit_cache):
     once this process has run a simulation, a copy of the package in another folder runs the
     same one without compiling anything."""
     fiber.simulate(fiber.FixedEnd(sl_activation_um=2.6, activation_duration_s=0.05),
@@ -125,7 +126,7 @@ def test_a_copy_of_the_code_elsewhere_loads_the_kernels_compiled_for_it(tmp_path
 def test_an_unwritable_cache_root_falls_back_to_numbas_own_place(tmp_path):
     blocked = tmp_path / "blocked"
     blocked.write_text("a file where the cache folder would go")
-    code = ("import fiber; from fiber import kernels; "
+    code = ("import fiber; from fiber.numerics import kernels; "
             "print(kernels.elastic_forces._cache._impl.locator.get_cache_path())")
     env = {**os.environ, "NUMBA_CACHE_DIR": str(blocked)}
     proc = subprocess.run([PYTHON, "-c", code], env=env, capture_output=True, text=True,
@@ -139,26 +140,37 @@ def test_a_locator_override_that_bypasses_the_stamp_is_reported():
     proc = subprocess.run([PYTHON, "-c", "import fiber"], env=env, capture_output=True,
                           text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    assert "bypasses fiber.jit_cache.PackageCacheLocator" in proc.stderr
+    assert "bypasses fiber.numerics.jit_cache.PackageCacheLocator" in proc.stderr
 
 
-def test_simulation_modules_import_no_postprocessing_module():
-    # The simulation fingerprint (results, rerun triggers, the kernels' cache stamp) covers
-    # only simulation modules; that is right only while they never import the others.
-    names = [f"fiber.{m[:-3].replace('/', '.')}".removesuffix(".__init__")
-             for m in provenance.modules("simulation")]
-    code = ("import sys, importlib\n"
-            f"for n in {names!r}:\n    importlib.import_module(n)\n"
-            "print(' '.join(sorted(sys.modules)))")
-    proc = subprocess.run([PYTHON, "-c", code], capture_output=True, text=True, timeout=120)
+def test_the_static_closure_covers_every_module_a_run_loads():
+    # The simulation fingerprint (results, rerun triggers, the kernels' cache stamp) is read
+    # from the import statements; a run must load no package module outside it, and no study.
+    code = ("import sys, fiber\n"
+            "fiber.simulate(fiber.FixedEnd(activation_duration_s=0.02), "
+            "fiber.Params(n_myofibrils=2, n_sarcomeres=6), fiber.Desmin(fraction=0.0), seed=1)\n"
+            "print(' '.join(sorted(m for m in sys.modules if m.split('.')[0] == 'fiber')))")
+    proc = subprocess.run([PYTHON, "-c", code], capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    loaded = set(proc.stdout.split())
-    def module(rel):
-        return f"fiber.{rel[:-3].replace('/', '.')}".removesuffix(".__init__")
+    loaded = {f"fiber/{m.removeprefix('fiber').lstrip('.').replace('.', '/')}" for m in proc.stdout.split()}
+    static = {f"fiber/{rel[:-3]}".removesuffix("/__init__") for rel in provenance.closure(provenance.RESULT_MAKER)}
+    static = {s.removesuffix("/") for s in static}
+    loaded = {s.removesuffix("/") for s in loaded}
+    assert loaded <= static, loaded - static
+    assert not any(s.startswith("fiber/studies") for s in static)
 
-    post = {module(m) for mods in provenance.POSTPROCESSING.values() for m in mods}
-    post |= {module(m) for m in provenance.NOT_IN_WORKFLOW}
-    assert not loaded & post
+
+def test_a_module_counts_where_it_is_imported_even_inside_a_function(tmp_path):
+    script = tmp_path / "job.py"
+    script.write_text("def main():\n    from fiber.studies.paper import figures\n")
+    rels = provenance.closure(script=script)
+    assert "studies/paper/figures.py" in rels and "model/constitutive.py" in rels
+    assert "run/simulation.py" not in rels
+    other = tmp_path / "other.py"
+    other.write_text("import fiber.studies.paper.figures  # the same code, another script\n")
+    assert provenance.script_fingerprint(script) != provenance.script_fingerprint(other)
+    with pytest.raises(ValueError, match="not a module of fiber"):
+        provenance.closure("fiber.nowhere")
 
 
 # ------------------------------------------------------------------ mixed-code refusal
@@ -177,7 +189,7 @@ def _result_file(path: Path, seed: int, code: str | None) -> Path:
 
 
 def test_runs_of_different_code_are_refused(tmp_path):
-    current = provenance.source_fingerprint("simulation")
+    current = provenance.source_fingerprint()
     codes = [current, current, current, "0123456789abcdef", None]
     paths = [_result_file(tmp_path / f"seed{i}.parquet", i, c) for i, c in enumerate(codes)]
     labels = [{"study": "sensitivity"}] * len(paths)
@@ -227,8 +239,8 @@ def workflow_copy(tmp_path_factory):
 def test_code_edits_rerun_only_the_rules_they_affect(workflow_copy):
     repo = workflow_copy
     assert _dry_rules(repo) == []
-    _edit(repo / "src" / "fiber" / "figures.py", "\n# an edited figure function\n")
+    _edit(repo / "src" / "fiber" / "studies" / "paper" / "figures.py", "\n# an edited figure function\n")
     assert _dry_rules(repo) == ["fig2"]  # and no simulation
-    _edit(repo / "src" / "fiber" / "constitutive.py", "\n# an edited law\n")
+    _edit(repo / "src" / "fiber" / "model" / "constitutive.py", "\n# an edited law\n")
     # new simulation code: its kernels are compiled once before the runs (rule compile_kernels)
     assert sorted(_dry_rules(repo)) == ["compile_kernels", "fig2", "simulate_fixed_end"]

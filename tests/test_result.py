@@ -11,8 +11,8 @@ import pyarrow.parquet as pq
 import pytest
 
 import fiber
-from fiber import aggregate
-from fiber.result import _OPTIONAL_TABLES, TABLES, ResultFileError
+from fiber.run.result import _OPTIONAL_TABLES, TABLES, ResultFileError
+from fiber.studies.paper import aggregate
 
 TINY = dict(n_myofibrils=3, n_sarcomeres=10)
 

@@ -1,4 +1,4 @@
-"""The scale study (fiber.scale): its design, statistics, verdicts and workflow."""
+"""The scale study (fiber.studies.scale): its design, statistics, verdicts and workflow."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ import pandas as pd
 import pytest
 import yaml
 
-from fiber.design import DesignError
-from fiber.scale import ScaleStudy
-from fiber.scale import analysis as sa
+from fiber.studies.paper.design import DesignError
+from fiber.studies.scale import ScaleStudy
+from fiber.studies.scale import analysis as sa
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -166,7 +166,7 @@ def test_scale_smoke_workflow(tmp_path):
         assert gif.n_frames > 5
     assert not (repo / "results/validation.md").exists()
     # nothing left to do, and an edit of the report reruns the page, no simulation
-    report = repo / "src/fiber/scale/report.py"
+    report = repo / "src/fiber/studies/scale/report.py"
     report.write_text(report.read_text() + "\n# edited\n")
     rules = {r for r, _ in _dry_jobs(repo, "config/scale_smoke.yaml")}
     assert rules and not any(r.startswith("scale_simulate") for r in rules)

@@ -1,4 +1,4 @@
-"""fiber.sensitivity: Table 1 problem, perturbations and the percent-change analysis."""
+"""fiber.studies.paper.sensitivity: Table 1 problem, perturbations and the percent-change analysis."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import pandas as pd
 import pytest
 
 import fiber
-from fiber import sensitivity as S
-from fiber.parameter_sets.meyer2010 import TABLE1
+from fiber.model.parameter_sets.meyer2010 import TABLE1
+from fiber.studies.paper import sensitivity as S
 
 
 def test_problem_covers_table1_once():

@@ -15,7 +15,7 @@ and that the run and table Parquet files equal the local run's bit for bit.
 Only part of the smoke DAG runs, to keep the test near two minutes on a 2-core machine: the
 passive and fixed-end run files plus one aggregate (passive_stagger_stats), i.e. 8
 simulations in 4 batch jobs (all seeds of one condition each), the compile job they wait for
-(fiber.warmup) and 1 aggregate. Through SLURM every job pays for a SLURM step and a snakemake
+(fiber.numerics.warmup) and 1 aggregate. Through SLURM every job pays for a SLURM step and a snakemake
 start-up (~5-8 s on that machine); the whole 50-job smoke DAG takes about 5 minutes there
 (1 + 4 + 1 SLURM jobs with the profile as is) and gives the same tables as a local run.
 The profile's grouping bundles 3 batch jobs per SLURM job; here --group-components sim=2
@@ -248,7 +248,7 @@ def _runs(repo: Path) -> list[Path]:
 
 def test_slurm_results_equal_the_local_run_bit_for_bit(slurm_run, local_run, dag_jobs):
     import fiber
-    from fiber.result import TABLES
+    from fiber.run.result import TABLES
 
     slurm_repo = slurm_run[0]
     expected = sorted(Path(o) for rule, outs in dag_jobs if rule.startswith("simulate_")

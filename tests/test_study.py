@@ -1,4 +1,4 @@
-"""fiber.study: run specifications, run_one and run_many."""
+"""fiber.studies.specs: run specifications, run_one and run_many."""
 
 from __future__ import annotations
 
@@ -6,8 +6,9 @@ import pandas as pd
 import pytest
 
 import fiber
-from fiber.params import DESMIN_FIELDS
-from fiber.study import RunSpec, run_many, run_one
+from fiber.model.params import DESMIN_FIELDS
+from fiber.studies.batch import run_many
+from fiber.studies.specs import RunSpec, run_one
 
 SMALL = {"n_myofibrils": 3, "n_sarcomeres": 12}
 FIXED = {"kind": "fixed-end", "activation_duration_s": 0.1}
@@ -93,10 +94,11 @@ def test_run_many_parallel_matches_run_one_and_returns_tables():
 
 def test_run_many_refuses_runs_of_mixed_code(monkeypatch):
     """A source edit while workers start would give runs of two models: refused, not tabulated."""
-    from fiber import aggregate, study
+    from fiber.studies import batch
+    from fiber.studies.paper import aggregate
 
     specs = [RunSpec.create(protocol=FIXED, desmin=d, seed=1, params=SMALL) for d in ("wt", "null")]
-    real = study._run_reduced
+    real = batch._run_reduced
     calls = iter(["0123456789abcdef", None])
 
     def reduced(spec):
@@ -106,6 +108,6 @@ def test_run_many_refuses_runs_of_mixed_code(monkeypatch):
             out["source_fingerprint"] = code  # as if made before an edit
         return out
 
-    monkeypatch.setattr(study, "_run_reduced", reduced)
+    monkeypatch.setattr(batch, "_run_reduced", reduced)
     with pytest.raises(aggregate.MixedCodeError, match="0123456789abcdef"):
         run_many(specs, n_jobs=1, progress=False)

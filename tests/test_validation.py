@@ -5,9 +5,10 @@ import pandas as pd
 import pytest
 
 import fiber
-from fiber import sensitivity as fsens
-from fiber import validation
-from fiber.study import RunSpec, run_many
+from fiber.studies.batch import run_many
+from fiber.studies.paper import sensitivity as fsens
+from fiber.studies.paper import validation
+from fiber.studies.specs import RunSpec
 
 P = dict(n_myofibrils=3, n_sarcomeres=12)
 FE = {"kind": "fixed-end", "activation_duration_s": 0.3}

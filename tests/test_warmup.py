@@ -1,4 +1,4 @@
-"""fiber.warmup compiles every kernel a simulation runs, in a process without pandas."""
+"""fiber.numerics.warmup compiles every kernel a simulation runs, in a process without pandas."""
 
 import json
 import os
@@ -33,13 +33,13 @@ CHECK = textwrap.dedent("""
 # The banded warm-up compiles one specialization of the Newton loop and no sparse solver;
 # the full one adds the sparse specialization (pcg and mg).
 # It also records what else numba compiles on the way: no kernel may format an error message,
-# whose string code costs seconds of every cold compile (fiber.linalg.vectors.copy_into).
+# whose string code costs seconds of every cold compile (fiber.numerics.linalg.vectors.copy_into).
 WARM = textwrap.dedent("""
     import json, sys
     from numba.core import event
-    import fiber.warmup as w
-    from fiber.linalg import multigrid
-    from fiber.solvers import explicit, implicit
+    import fiber.numerics.warmup as w
+    from fiber.numerics.linalg import multigrid
+    from fiber.numerics.solvers import explicit, implicit
     compiled_by_numba = set()
     class Record(event.Listener):
         def on_start(self, ev):
@@ -89,18 +89,18 @@ def test_after_the_warmup_no_simulation_compiles(tmp_path):
 
 
 def test_an_unknown_integrator_is_refused_before_any_compile():
-    from fiber.warmup import compile_kernels
+    from fiber.numerics.warmup import compile_kernels
     with pytest.raises(ValueError, match=r"integrators: \['rk4'\]; allowed: default, paper"):
         compile_kernels(integrators=["rk4"])
     with pytest.raises(ValueError, match="none given"):
         compile_kernels(integrators=[])
-    done = subprocess.run([sys.executable, "-m", "fiber.warmup", "--integrator", "rk4"],
+    done = subprocess.run([sys.executable, "-m", "fiber.numerics.warmup", "--integrator", "rk4"],
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 2 and "invalid choice: 'rk4'" in done.stderr
     assert "Traceback" not in done.stderr
 
 
 def test_only_cross_sections_beyond_the_band_need_the_sparse_kernels():
-    from fiber.warmup import needs_sparse
+    from fiber.numerics.warmup import needs_sparse
     assert not needs_sparse([fiber.Params(), fiber.Params(n_myofibrils=20, n_sarcomeres=400)])
     assert needs_sparse([fiber.Params(), fiber.Params(geometry="hexagonal", n_myofibrils=37)])

@@ -237,7 +237,7 @@ def test_stress_table_is_the_run_files_and_obeys_the_physics(smoke):
 
 def test_workflow_and_run_one_give_identical_results(smoke):
     import fiber
-    from fiber.study import RunSpec, run_one
+    from fiber.studies.specs import RunSpec, run_one
 
     repo, _ = smoke
     path = repo / "results" / "runs" / "desmin" / "0.5" / "ecm" / "seed1.parquet"
@@ -380,12 +380,12 @@ def _parts(key) -> tuple[str, ...]:
 @pytest.mark.parametrize("edit, key", BAD_CONFIGS)
 def test_bad_config_is_rejected_naming_the_key(edit, key):
     """The Snakefile's checks in order, in this process: the schema (Snakemake's validate, as
-    the Snakefile calls it), then fiber.workflow_config.check_config."""
+    the Snakefile calls it), then fiber.studies.config.check_config."""
     from snakemake.exceptions import WorkflowError
     from snakemake.utils import validate
 
-    from fiber.design import DesignError, merged_config
-    from fiber.workflow_config import check_config
+    from fiber.studies.config import check_config
+    from fiber.studies.paper.design import DesignError, merged_config
 
     cfg = merged_config(REPO / "config" / "config.yaml", REPO / "config" / "smoke.yaml")
     edit(cfg)  # the smoke config's values win the merge key by key, so this is the edited file

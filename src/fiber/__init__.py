@@ -6,27 +6,27 @@
 """
 
 # First: the kernels' numba cache must be stamped with the package fingerprint from their
-# very first decoration on (fiber.jit_cache).
-from . import jit_cache
+# very first decoration on (fiber.numerics.jit_cache).
+from fiber.numerics import jit_cache
 
 jit_cache.register()
 
 import importlib  # noqa: E402
 
 # The public names, imported on first use: a process that only compiles or runs the kernels
-# (fiber.warmup) then never loads pandas and pyarrow (~80 MB, ~0.3 s).
+# (fiber.numerics.warmup) then never loads pandas and pyarrow (~80 MB, ~0.3 s).
 _EXPORTS = {
-    "Desmin": "desmin", "ParameterError": "errors", "SimulationError": "errors",
-    "Params": "params", "Eccentric": "protocols", "FixedEnd": "protocols",
-    "PassiveStretch": "protocols", "Result": "result", "read_metadata": "result",
-    "read_result": "result", "__version__": "simulation", "simulate": "simulation",
+    "Desmin": "model.desmin", "ParameterError": "errors", "SimulationError": "errors",
+    "Params": "model.params", "Eccentric": "model.protocols", "FixedEnd": "model.protocols",
+    "PassiveStretch": "model.protocols", "Result": "run.result", "read_metadata": "run.result",
+    "read_result": "run.result", "__version__": "run.simulation", "simulate": "run.simulation",
 }
 __all__ = sorted(_EXPORTS)
 
 
 def __getattr__(name: str):
     module = _EXPORTS.get(name)
-    if module is None:  # a submodule, e.g. fiber.study after a bare `import fiber`
+    if module is None:  # a submodule, e.g. fiber.studies.specs after a bare `import fiber`
         try:
             return importlib.import_module(f".{name}", __name__)
         except ModuleNotFoundError as exc:

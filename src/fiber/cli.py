@@ -8,13 +8,13 @@ import os
 import sys
 import warnings
 
-from .desmin import Desmin
-from .errors import ParameterError, SimulationError
-from .params import Params, units
-from .plausibility import PlausibilityWarning, parameter_warnings, plausible_range
-from .protocols import Eccentric, FixedEnd, PassiveStretch
-from .result import read_metadata
-from .simulation import __version__, simulate
+from fiber.errors import ParameterError, SimulationError
+from fiber.model.desmin import Desmin
+from fiber.model.params import Params, units
+from fiber.model.plausibility import PlausibilityWarning, parameter_warnings, plausible_range
+from fiber.model.protocols import Eccentric, FixedEnd, PassiveStretch
+from fiber.run.result import read_metadata
+from fiber.run.simulation import __version__, simulate
 
 PROTOCOLS = {"passive": PassiveStretch, "fixed-end": FixedEnd, "eccentric": Eccentric}
 
@@ -127,7 +127,7 @@ def _run(args) -> int:
 
 
 def _animate(args) -> int:
-    from . import animation  # matplotlib only for this command
+    from fiber.run import animation  # matplotlib only for this command
 
     animation.check_suffix(args.out)
     runs = [animation.load(path) for path in args.runs]  # every file checked before drawing

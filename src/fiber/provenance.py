@@ -1,70 +1,35 @@
 """Which code made a result: content fingerprints of the package's own sources.
 
-The version string stays 0.1.0 across edits, pulls and editable installs, so it cannot tell
-two builds apart. A fingerprint is a hash of the *content* of the package's Python sources;
-each part of the pipeline has its own, so that a change reruns only what it can affect:
+The version string stays the same across edits, pulls and editable installs, so it cannot tell
+two builds apart. A fingerprint is a hash of the names and *contents* of the package's sources
+that a piece of code can run: the module (or workflow script) itself and every ``fiber``
+module it imports, directly or through others, at module level or inside a function. The
+sets are read from the import statements themselves, so no list of files is kept by hand and a
+new module counts wherever it is imported.
 
-- ``simulation``: every module except the post-processing ones below (a new module counts
-  here, the conservative choice: it reruns every simulation);
-- ``aggregate``: the reduction of runs to tables and the Table 1 sensitivity;
-- ``figures``: the figure functions;
-- ``validation``: the findings report (it also reads aggregate's statistics).
+- :func:`source_fingerprint` of :data:`RESULT_MAKER` is recorded in every result file
+  (``summary.source_fingerprint``): the simulation code that made it.
+- :func:`script_fingerprint` of a workflow script is that job's ``code`` param, so an edit
+  reruns exactly the jobs whose code it touches: editing a figure function reruns no
+  simulation, editing a constitutive law redraws Fig 2 and reruns every simulation.
+- Numba's cache of the compiled kernels is stamped with :func:`jit_fingerprint`
+  (:mod:`fiber.numerics.jit_cache`).
 
-Each post-processing part also covers the simulation sources, which it imports (Fig 2 and the
-report evaluate the constitutive laws): editing a law redraws Fig 2, editing a figure
-function reruns no simulation.
-
-The simulation fingerprint is recorded in every result file (``summary.source_fingerprint``);
-the workflow passes each rule's fingerprint as a job ``params`` value (docs/pipeline.md).
-Numba's cache of the compiled kernels is stamped with :func:`jit_fingerprint`
-(:mod:`fiber.jit_cache`).
-
-All of this relies on one layering rule, checked by tests/test_provenance.py: no simulation
-module imports a post-processing one (``study.run_many`` imports ``aggregate`` when called, to
-reduce runs it has made; that makes no result depend on it).
+The layers that keep these sets small (the core never imports a study) are import-linter
+contracts in ``pyproject.toml``.
 """
 
 from __future__ import annotations
 
+import ast
 import hashlib
 from functools import cache
 from pathlib import Path
 
 PACKAGE_DIR = Path(__file__).resolve().parent
-
-_GLOBAL_POINT = ("global_sensitivity/__init__.py", "global_sensitivity/evaluate.py",
-                 "global_sensitivity/factors.py", "global_sensitivity/study.py", "aggregate.py",
-                 "sensitivity.py", "validation.py", "design.py")
-# Modules (relative paths) that only post-process results; everything else is simulation.
-POSTPROCESSING: dict[str, tuple[str, ...]] = {
-    "aggregate": ("aggregate.py", "sensitivity.py"),
-    "figures": ("figures.py",),
-    "validation": ("validation.py", "aggregate.py"),
-    # a point's outputs and verdicts are computed by the aggregates and the validation; the
-    # design's helpers (fiber.design) set its conditions
-    "global": _GLOBAL_POINT,
-    # the analysis and the report only read the points: editing them reruns no point
-    "global_analysis": (*_GLOBAL_POINT, "global_sensitivity/analysis.py"),
-    # the calibration proposes a set and simulates it
-    "global_calibration": (*_GLOBAL_POINT, "global_sensitivity/analysis.py",
-                           "global_sensitivity/calibration.py"),
-    "global_report": (*_GLOBAL_POINT, "global_sensitivity/analysis.py", "global_sensitivity/calibration.py",
-                      "global_sensitivity/report.py"),
-    # the scale study's tables, verdicts and page (its runs are plain simulations)
-    "scale": ("scale/__init__.py", "scale/study.py", "scale/analysis.py", "scale/report.py",
-              "aggregate.py", "sensitivity.py", "figures.py"),
-    "scale_animation": ("animation.py",),
-    # the eccentric study's tables, verdicts and page (its runs are plain simulations)
-    "eccentric": ("eccentric/__init__.py", "eccentric/study.py", "eccentric/analysis.py",
-                  "eccentric/report.py", "figures.py"),
-}
-# Never imported by the workflow's jobs. The CLI and the calibration study are not used by the
-# workflow at all; the design and the config checks are read when Snakemake builds the DAG,
-# and what they decide for a job (its RunSpecs) is that job's params, which the params trigger
-# already compares (the global study's jobs use the design's helpers, so the "global"
-# fingerprint includes it).
-NOT_IN_WORKFLOW = ("cli.py", "calibration.py", "design.py", "workflow_config.py")
-PARTS = ("simulation", *POSTPROCESSING)
+PACKAGE = PACKAGE_DIR.name
+# the module whose code makes a result: fiber.simulate and all it imports
+RESULT_MAKER = f"{PACKAGE}.run.simulation"
 
 
 @cache
@@ -72,41 +37,106 @@ def _sources() -> tuple[str, ...]:
     return tuple(sorted(p.relative_to(PACKAGE_DIR).as_posix() for p in PACKAGE_DIR.rglob("*.py")))
 
 
-def modules(part: str) -> list[str]:
-    """The source files (relative to the package) whose content defines ``part``."""
-    if part == "simulation":
-        post = {m for mods in POSTPROCESSING.values() for m in mods} | set(NOT_IN_WORKFLOW)
-        return [m for m in _sources() if m not in post]
-    if part not in POSTPROCESSING:
-        raise ValueError(f"fingerprint part: unknown {part!r}; allowed: {', '.join(PARTS)}")
-    return sorted(set(POSTPROCESSING[part]) | set(modules("simulation")))
+@cache
+def _modules() -> dict[str, str]:
+    """Dotted module name -> source path relative to the package."""
+    out = {}
+    for rel in _sources():
+        parts = [PACKAGE, *rel[:-3].split("/")]
+        if parts[-1] == "__init__":
+            parts.pop()
+        out[".".join(parts)] = rel
+    return out
 
 
-def _fingerprint(rels: list[str]) -> str:
-    h = hashlib.sha256()
+def _with_parents(name: str) -> list[str]:
+    """Importing a.b.c runs a/__init__, a/b/__init__ and a/b/c."""
+    parts = name.split(".")
+    return [".".join(parts[:i]) for i in range(1, len(parts) + 1)]
+
+
+def _imported(tree: ast.AST, module: str, is_package: bool) -> set[str]:
+    """The package's modules that the statements of one parsed file import."""
+    known = _modules()
+    found: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = module.split(".") if is_package else module.split(".")[:-1]
+                base = base[: len(base) - node.level + 1]
+                source = ".".join(base + ([node.module] if node.module else []))
+            else:
+                source = node.module or ""
+            # `from fiber.x import y` imports fiber.x and, where y is a submodule, fiber.x.y
+            names = [source] + [f"{source}.{alias.name}" for alias in node.names]
+        else:
+            continue
+        for name in names:
+            found.update(n for n in _with_parents(name) if n in known)
+    return found
+
+
+@cache
+def _imports_of(name: str) -> frozenset[str]:
+    rel = _modules()[name]
+    tree = ast.parse((PACKAGE_DIR / rel).read_bytes())
+    return frozenset(_imported(tree, name, rel.endswith("__init__.py")))
+
+
+def closure(*modules: str, script: str | Path | None = None) -> list[str]:
+    """Source files (relative to the package) that ``modules`` and ``script`` can run."""
+    known = _modules()
+    todo: list[str] = []
+    for name in modules:
+        if name not in known:
+            raise ValueError(f"provenance: {name!r} is not a module of {PACKAGE}")
+        todo += _with_parents(name)
+    if script is not None:
+        todo += sorted(_imported(ast.parse(Path(script).read_bytes()), "__main__", False))
+    seen: set[str] = set()
+    while todo:
+        name = todo.pop()
+        if name not in seen:
+            seen.add(name)
+            todo.extend(_imports_of(name) - seen)
+    return sorted(known[n] for n in seen)
+
+
+def _fingerprint(rels: list[str], extra: bytes = b"") -> str:
+    h = hashlib.sha256(extra)
     for rel in rels:
         h.update(rel.encode() + b"\0" + (PACKAGE_DIR / rel).read_bytes() + b"\0")
     return h.hexdigest()[:16]
 
 
 @cache
-def source_fingerprint(part: str = "simulation") -> str:
-    """16 hex digits of SHA-256 over the names and contents of ``modules(part)``."""
-    return _fingerprint(modules(part))
+def source_fingerprint(module: str = RESULT_MAKER) -> str:
+    """16 hex digits of SHA-256 over the sources ``module`` can run (:func:`closure`)."""
+    return _fingerprint(closure(module))
+
+
+def script_fingerprint(path: str | Path) -> str:
+    """The fingerprint of a workflow script: its own text and the package code it imports."""
+    path = Path(path)
+    return _fingerprint(closure(script=path), extra=path.read_bytes())
 
 
 @cache
 def package_fingerprint() -> str:
     """Like :func:`source_fingerprint` over every source file of the package."""
-    return _fingerprint(_sources())
+    return _fingerprint(list(_sources()))
 
 
 def jit_fingerprint(rel: str) -> str:
-    """The fingerprint of all code a compiled function in module ``rel`` can call.
+    """The stamp of the compiled functions of module ``rel`` (a path relative to the package).
 
-    A simulation module only calls simulation modules (compiled callees are inlined into the
-    caller's machine code, so they count); a function elsewhere gets the whole package's.
+    A kernel the simulation runs calls only code the simulation imports (compiled callees are
+    inlined into the caller's machine code, so they count): it gets the simulation's
+    fingerprint. A compiled function elsewhere gets the whole package's. One stamp for all
+    the simulation's kernels keeps them in one cache folder.
     """
-    if rel in modules("simulation"):
-        return source_fingerprint("simulation")
+    if rel in closure(RESULT_MAKER):
+        return source_fingerprint()
     return package_fingerprint()

@@ -18,7 +18,7 @@ rule aggregate_passive:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("aggregate"),
+        code=script_code("aggregate.py"),
         labels=labels("passive"),
     script:
         "../scripts/aggregate.py"
@@ -44,7 +44,7 @@ rule aggregate_fixed_end:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("aggregate"),
+        code=script_code("aggregate.py"),
         labels=labels("fixed-end"),
     script:
         "../scripts/aggregate.py"
@@ -62,7 +62,7 @@ rule aggregate_stress:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("aggregate"),
+        code=script_code("aggregate.py"),
         labels=labels("fixed-end", "desmin"),
     script:
         "../scripts/aggregate.py"
@@ -80,7 +80,7 @@ rule aggregate_length_tension:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("aggregate"),
+        code=script_code("aggregate.py"),
         labels=labels("lt"),
     script:
         "../scripts/aggregate.py"
@@ -98,7 +98,7 @@ rule aggregate_mesh:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("aggregate"),
+        code=script_code("aggregate.py"),
         labels=labels("mesh"),
     script:
         "../scripts/aggregate.py"

@@ -1,9 +1,9 @@
 # Config checks, the study design and the job specs.
 #
-# fiber.design.Design turns the config into every run (result path, RunSpec, batch). One
+# fiber.studies.paper.design.Design turns the config into every run (result path, RunSpec, batch). One
 # simulation job makes one batch (all seeds of one condition) in one process. Its params hold
 # the plain-dict RunSpec of each run, with only the parameters the run depends on
-# (fiber.params.relevant_fields), so editing a parameter in the config reruns exactly the
+# (fiber.model.params.relevant_fields), so editing a parameter in the config reruns exactly the
 # batches that use it.
 
 import re
@@ -14,22 +14,30 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 
 import fiber
-import fiber.warmup
-from fiber.design import DesignError
-import fiber.global_sensitivity.calibration
-import fiber.workflow_config
-from fiber.params import FIG2_FIELDS
+import fiber.numerics.warmup
+import fiber.provenance
+import fiber.studies.config
+import fiber.studies.global_sensitivity.calibration
+from fiber.model.params import FIG2_FIELDS
+from fiber.studies.paper.design import DesignError
 
-RUNS_DIR = fiber.workflow_config.RUNS_DIR
+RUNS_DIR = fiber.studies.config.RUNS_DIR
 TABLES_DIR = "results/tables"
 FIGURES_DIR = "results/figures"
 LOGS_DIR = "results/logs"
 BENCH_DIR = "results/benchmarks"
 # Written by rule compile_kernels once the kernels of this simulation code are compiled; every
 # simulation job waits for it (ancient: only the order matters, the code is in their params).
-KERNELS_READY = (
-    f"results/kernels/{fiber.provenance.source_fingerprint('simulation')}.ready"
-)
+KERNELS_READY = f"results/kernels/{fiber.provenance.source_fingerprint()}.ready"
+
+
+def script_code(script):
+    """A job's code param: the fingerprint of its script and of the package code it imports
+    (fiber.provenance), so that an edit reruns exactly the jobs whose code it changes.
+    """
+    return fiber.provenance.script_fingerprint(
+        Path(workflow.basedir) / "scripts" / script
+    )
 
 
 def config_error(key, message):
@@ -37,9 +45,9 @@ def config_error(key, message):
 
 
 # ---------------------------------------------------------------- config checks
-# every study object, the targets and the figure colours (fiber.workflow_config)
+# every study object, the targets and the figure colours (fiber.studies.config)
 try:
-    CHECKED = fiber.workflow_config.check_config(config)
+    CHECKED = fiber.studies.config.check_config(config)
 except DesignError as exc:
     config_error(exc.key, str(exc).split(": ", 1)[1])
 DESIGN = CHECKED.design
@@ -47,9 +55,9 @@ TARGETS = list(CHECKED.targets)
 GLOBAL = CHECKED.global_study
 SCALE = CHECKED.scale
 ECCENTRIC = CHECKED.eccentric
-GLOBAL_DIR = fiber.workflow_config.GLOBAL_DIR
-SCALE_DIR = fiber.workflow_config.SCALE_DIR
-ECC_DIR = fiber.workflow_config.ECCENTRIC_DIR
+GLOBAL_DIR = fiber.studies.config.GLOBAL_DIR
+SCALE_DIR = fiber.studies.config.SCALE_DIR
+ECC_DIR = fiber.studies.config.ECCENTRIC_DIR
 
 BASE = DESIGN.base
 FIXED_END = DESIGN.fixed_end
@@ -96,7 +104,7 @@ def _batch_paths(study, keys, **wildcards):
 
 
 def batch_outputs(study, *keys):
-    """Output patterns of one batch job, other keys left as wildcards (fiber.design: a batch is
+    """Output patterns of one batch job, other keys left as wildcards (fiber.studies.paper.design: a batch is
     all seeds of one condition, of one desmin fraction or of one Table 1 parameter)."""
     return _batch_paths(study, keys)
 
@@ -138,7 +146,7 @@ def table_outputs(*names):
     return [f"{TABLES_DIR}/{n}.{ext}" for n in names for ext in ("csv", "parquet")]
 
 
-# Tables the validation report reads (fiber.validation).
+# Tables the validation report reads (fiber.studies.paper.validation).
 def validation_tables():
     names = [
         "fixed_end_stress",
@@ -160,9 +168,9 @@ def validation_tables():
 
 
 # The sparse solvers' kernels (half the compile) only when a run needs them: the scale study's
-# fibers, or a design mesh beyond the band's rows (fiber.warmup.needs_sparse). A global or
+# fibers, or a design mesh beyond the band's rows (fiber.numerics.warmup.needs_sparse). A global or
 # eccentric point that needs them compiles them itself.
-SPARSE_KERNELS = SCALE.enabled or fiber.warmup.needs_sparse(
+SPARSE_KERNELS = SCALE.enabled or fiber.numerics.warmup.needs_sparse(
     run.spec.params_obj() for run in DESIGN.runs.values()
 )
 

@@ -1,4 +1,4 @@
-# Eccentric study (fiber.eccentric; docs/pipeline.md, docs/model.md M-20..M-22, E-1, E-2):
+# Eccentric study (fiber.studies.eccentric; docs/pipeline.md, docs/model.md M-20..M-22, E-1, E-2):
 # repeated lengthening contractions of wild type, null and partial desmin, and whether the
 # model reproduces Sam et al. 2000 and Palmisano et al. under either injury reading.
 #   snakemake -j2 --configfile config/eccentric.yaml
@@ -21,7 +21,7 @@ rule eccentric_simulate:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("simulation"),
+        code=script_code("simulate.py"),
         specs=eccentric_specs,
     script:
         "../scripts/simulate.py"
@@ -39,7 +39,7 @@ rule eccentric_tables:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("eccentric"),
+        code=script_code("eccentric_tables.py"),
         out_dir=lambda w, output: str(Path(output[0]).parents[1]),
     script:
         "../scripts/eccentric_tables.py"
@@ -62,7 +62,7 @@ rule eccentric_report:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("eccentric"),
+        code=script_code("eccentric_report.py"),
         seeds=len(ECCENTRIC.seeds),
     script:
         "../scripts/eccentric_report.py"

@@ -14,7 +14,7 @@ rule fig2:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("figures"),
+        code=script_code("figure.py"),
         figure="fig2",
         model=fig2_model(),
         style=style("fig2"),
@@ -37,7 +37,7 @@ rule fig3:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("figures"),
+        code=script_code("figure.py"),
         figure="fig3",
         style=style("fig3"),
     script:
@@ -60,7 +60,7 @@ rule fig4:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("figures"),
+        code=script_code("figure.py"),
         figure="fig4",
         style=style("fig4"),
     script:
@@ -83,7 +83,7 @@ rule fig5:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("figures"),
+        code=script_code("figure.py"),
         figure="fig5",
         style=style("fig5"),
     script:
@@ -106,7 +106,7 @@ rule fig6:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("figures"),
+        code=script_code("figure.py"),
         figure="fig6",
         style=style("fig6"),
     script:
@@ -128,7 +128,7 @@ rule fig7:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("figures"),
+        code=script_code("figure.py"),
         figure="fig7",
         style=style("fig7"),
     script:
@@ -152,7 +152,7 @@ rule fig_length_tension:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("figures"),
+        code=script_code("figure.py"),
         figure="length_tension",
         style=style("length_tension"),
     script:

@@ -1,4 +1,4 @@
-# Global sensitivity (fiber.global_sensitivity): Morris screening of every factor, then Sobol
+# Global sensitivity (fiber.studies.global_sensitivity): Morris screening of every factor, then Sobol
 # indices of the factors that matter. One job per sample point; each writes one Parquet file
 # (its runs as rows, outputs and verdicts in the metadata). Enabled by config/global.yaml.
 
@@ -53,7 +53,7 @@ rule global_point:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("global"),
+        code=script_code("global_point.py"),
         out_dir=GLOBAL_DIR,
         point=global_point_params(None),
     script:
@@ -76,7 +76,7 @@ rule global_point_sobol:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("global"),
+        code=script_code("global_point.py"),
         out_dir=GLOBAL_DIR,
         point=global_point_params("sobol"),
     script:
@@ -96,7 +96,7 @@ rule global_default:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("global_analysis"),
+        code=script_code("global_analysis.py"),
         out_dir=GLOBAL_DIR,
         stage="default",
     script:
@@ -119,7 +119,7 @@ rule global_screening:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("global_analysis"),
+        code=script_code("global_analysis.py"),
         out_dir=GLOBAL_DIR,
         stage="morris",
         sobol=GLOBAL.sobol,
@@ -143,7 +143,7 @@ rule global_sobol:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("global_analysis"),
+        code=script_code("global_analysis.py"),
         out_dir=GLOBAL_DIR,
         stage="sobol",
     script:
@@ -173,11 +173,13 @@ rule global_calibration:
         "../envs/fiber.yaml"
     threads: 2
     params:
-        code=fiber.provenance.source_fingerprint("global_calibration"),
+        code=script_code("global_calibration.py"),
         out_dir=GLOBAL_DIR,
         calibration={
             **GLOBAL.calibration,
-            "candidates": fiber.global_sensitivity.calibration.n_candidates(GLOBAL),
+            "candidates": fiber.studies.global_sensitivity.calibration.n_candidates(
+                GLOBAL
+            ),
         },
         seeds=GLOBAL.seeds,
     script:
@@ -224,7 +226,7 @@ rule global_report:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("global_report"),
+        code=script_code("global_report.py"),
         setup={
             "mesh": f"{GLOBAL.base.n_myofibrils} x {GLOBAL.base.n_sarcomeres}",
             "seeds": len(GLOBAL.seeds),

@@ -1,4 +1,4 @@
-# Scale study (fiber.scale; docs/pipeline.md, docs/model.md S-1..S-3): the paper's findings on
+# Scale study (fiber.studies.scale; docs/pipeline.md, docs/model.md S-1..S-3): the paper's findings on
 # planar sheets and hexagonal bundles of growing size, and the Discussion's conjectures C1-C3.
 #   snakemake -j2 --configfile config/scale.yaml
 # One job per fiber, protocol and condition (all seeds, one Parquet file each); the large
@@ -21,7 +21,7 @@ rule scale_simulate:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("simulation"),
+        code=script_code("simulate.py"),
         specs=scale_specs(False),
     script:
         "../scripts/simulate.py"
@@ -43,7 +43,7 @@ rule scale_simulate_large:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("simulation"),
+        code=script_code("simulate.py"),
         specs=scale_specs(True),
     script:
         "../scripts/simulate.py"
@@ -63,7 +63,7 @@ rule scale_tables:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("scale"),
+        code=script_code("scale_tables.py"),
         out_dir=lambda w, output: str(Path(output[0]).parents[1]),
         large=False,
     script:
@@ -83,7 +83,7 @@ rule scale_large_tables:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("scale"),
+        code=script_code("scale_tables.py"),
         out_dir=lambda w, output: str(Path(output[0]).parents[1]),
         large=True,
     script:
@@ -103,7 +103,7 @@ rule scale_report:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("scale"),
+        code=script_code("scale_report.py"),
         seeds=len(SCALE.seeds),
     script:
         "../scripts/scale_report.py"
@@ -122,6 +122,6 @@ rule scale_animation:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("scale_animation"),
+        code=script_code("scale_animation.py"),
     script:
         "../scripts/scale_animation.py"

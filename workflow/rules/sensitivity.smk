@@ -1,5 +1,5 @@
 # Table 1: each parameter +/- change on wild-type fixed-end fibers of the baseline seeds; one
-# job per direction (every parameter, all seeds: fiber.design); none if the study is disabled.
+# job per direction (every parameter, all seeds: fiber.studies.paper.design); none if the study is disabled.
 if DESIGN.sensitivity_parameters:
 
     rule simulate_sensitivity:
@@ -12,12 +12,12 @@ if DESIGN.sensitivity_parameters:
         benchmark:
             f"{BENCH_DIR}/simulate_sensitivity/{{direction}}.tsv"
         wildcard_constraints:
-            direction=one_of(fiber.sensitivity.DIRECTIONS),
+            direction=one_of(fiber.studies.paper.sensitivity.DIRECTIONS),
         priority: 23  # ~35 s each: with the longest descending-limb points (lt_priority)
         conda:
             "../envs/fiber.yaml"
         params:
-            code=fiber.provenance.source_fingerprint("simulation"),
+            code=script_code("simulate.py"),
             specs=batch_specs(
                 "sensitivity", DESIGN.sensitivity_parameters, "{direction}"
             ),
@@ -43,7 +43,7 @@ rule aggregate_sensitivity:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("aggregate"),
+        code=script_code("aggregate.py"),
         labels=[{"study": "fixed-end"}] * len(sensitivity_baseline())
         + labels("sensitivity"),
     script:

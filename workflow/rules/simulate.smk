@@ -1,4 +1,4 @@
-# One job per batch: all seeds of one condition, simulated in one process (fiber.design).
+# One job per batch: all seeds of one condition, simulated in one process (fiber.studies.paper.design).
 # Each run still writes its own self-describing Parquet file (fiber.Result).
 
 
@@ -9,7 +9,7 @@ wildcard_constraints:
     scale=r"\d+(\.\d+)?",
 
 
-# The kernels are compiled once, by fiber.warmup in a process without pandas and pyarrow,
+# The kernels are compiled once, by fiber.numerics.warmup in a process without pandas and pyarrow,
 # before any simulation: concurrent first jobs would each compile them, at ~450 MB each.
 rule compile_kernels:
     output:
@@ -29,7 +29,7 @@ rule compile_kernels:
             + ([] if SPARSE_KERNELS else ["--no-sparse"])
         ),
     shell:
-        f"{shlex.quote(sys.executable)} -m fiber.warmup {{params.flags}} > {{log}} 2>&1"
+        f"{shlex.quote(sys.executable)} -m fiber.numerics.warmup {{params.flags}} > {{log}} 2>&1"
 
 
 rule simulate_passive:
@@ -44,7 +44,7 @@ rule simulate_passive:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("simulation"),
+        code=script_code("simulate.py"),
         specs=batch_specs("passive", "{condition}"),
     script:
         "../scripts/simulate.py"
@@ -62,7 +62,7 @@ rule simulate_fixed_end:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("simulation"),
+        code=script_code("simulate.py"),
         specs=batch_specs("fixed-end", "{condition}"),
     script:
         "../scripts/simulate.py"
@@ -81,7 +81,7 @@ rule simulate_desmin:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("simulation"),
+        code=script_code("simulate.py"),
         specs=batch_specs("desmin", "{fraction}", DESMIN_PLACEMENTS),
     script:
         "../scripts/simulate.py"
@@ -100,7 +100,7 @@ rule simulate_desmin_interface:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("simulation"),
+        code=script_code("simulate.py"),
         specs=batch_specs("desmin", "{fraction}", "nearest_ecm"),
     script:
         "../scripts/simulate.py"
@@ -123,13 +123,13 @@ rule simulate_length_tension:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("simulation"),
+        code=script_code("simulate.py"),
         specs=batch_specs("lt", "{sl}", "{condition}"),
     script:
         "../scripts/simulate.py"
 
 
-# Short of it nothing pops: every such point of one condition is one job (fiber.design).
+# Short of it nothing pops: every such point of one condition is one job (fiber.studies.paper.design).
 if DESIGN.lt_short:
 
     rule simulate_length_tension_short:
@@ -144,7 +144,7 @@ if DESIGN.lt_short:
         conda:
             "../envs/fiber.yaml"
         params:
-            code=fiber.provenance.source_fingerprint("simulation"),
+            code=script_code("simulate.py"),
             specs=batch_specs("lt", DESIGN.lt_short, "{condition}"),
         script:
             "../scripts/simulate.py"
@@ -162,7 +162,7 @@ rule simulate_mesh:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("simulation"),
+        code=script_code("simulate.py"),
         specs=batch_specs("mesh", "{scale}", "{condition}"),
     script:
         "../scripts/simulate.py"

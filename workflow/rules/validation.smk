@@ -1,4 +1,4 @@
-# results/validation.md: every finding of the paper against this model (fiber.validation).
+# results/validation.md: every finding of the paper against this model (fiber.studies.paper.validation).
 
 
 rule validation:
@@ -23,6 +23,6 @@ rule validation:
     conda:
         "../envs/fiber.yaml"
     params:
-        code=fiber.provenance.source_fingerprint("validation"),
+        code=script_code("validation.py"),
     script:
         "../scripts/validation.py"

@@ -53,7 +53,7 @@ properties:
     properties:
       enabled: {type: boolean}
       factors:
-        description: all, or a list of fiber.global_sensitivity.factors.NAMES
+        description: all, or a list of fiber.studies.global_sensitivity.factors.NAMES
         oneOf:
           - {type: string, enum: [all]}
           - {type: array, items: {type: string}, uniqueItems: true, minItems: 2}
@@ -90,7 +90,7 @@ properties:
     type: object
     additionalProperties: false
     required: [enabled]
-    description: the scale study (fiber.scale, docs/pipeline.md); config/scale.yaml enables it
+    description: the scale study (fiber.studies.scale, docs/pipeline.md); config/scale.yaml enables it
     properties:
       enabled: {type: boolean}
       planar:
@@ -132,14 +132,14 @@ properties:
     type: object
     additionalProperties: false
     required: [enabled]
-    description: the eccentric study (fiber.eccentric, docs/pipeline.md); config/eccentric.yaml enables it
+    description: the eccentric study (fiber.studies.eccentric, docs/pipeline.md); config/eccentric.yaml enables it
     properties:
       enabled: {type: boolean}
       n_myofibrils: {type: integer, minimum: 2}
       n_sarcomeres: {type: integer, minimum: 2}
       seeds: {$ref: "#/definitions/seeds"}
       protocol:
-        description: fiber.protocols.Eccentric fields (checked by fiber.eccentric.EccentricStudy)
+        description: fiber.model.protocols.Eccentric fields (checked by fiber.studies.eccentric.EccentricStudy)
         type: [object, "null"]
       strains:
         type: array
@@ -166,7 +166,7 @@ properties:
         uniqueItems: true
   integrator:
     type: string
-    description: integrator name passed to fiber.simulate (checked against fiber.solvers.INTEGRATORS in workflow/rules/common.smk)
+    description: integrator name passed to fiber.simulate (checked against fiber.numerics.solvers.INTEGRATORS in workflow/rules/common.smk)
   model:
     type: [object, "null"]
     description: overrides of fiber.Params fields (checked by fiber.Params.create)

@@ -1,10 +1,10 @@
-"""Reduce the input runs and write the tables named by the outputs (fiber.aggregate)."""
+"""Reduce the input runs and write the tables named by the outputs (fiber.studies.paper.aggregate)."""
 
 import logging
 import sys
 from pathlib import Path
 
-from fiber import aggregate, sensitivity
+from fiber.studies.paper import aggregate, sensitivity
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")

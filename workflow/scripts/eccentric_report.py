@@ -1,4 +1,4 @@
-"""Figures and results/eccentric.md of the eccentric study (fiber.eccentric.report)."""
+"""Figures and results/eccentric.md of the eccentric study (fiber.studies.eccentric.report)."""
 
 import logging
 import sys
@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pandas as pd
 
-from fiber.eccentric import EccentricStudy, report
-from fiber.eccentric.analysis import READINGS, content_series
-from fiber.figures import save
+from fiber.studies.eccentric import EccentricStudy, report
+from fiber.studies.eccentric.analysis import READINGS, content_series
+from fiber.studies.paper.figures import save
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")

@@ -1,11 +1,11 @@
-"""Tables of the eccentric study (fiber.eccentric.analysis) from its run files."""
+"""Tables of the eccentric study (fiber.studies.eccentric.analysis) from its run files."""
 
 import logging
 import sys
 
-from fiber.aggregate import write_table
-from fiber.eccentric import EccentricStudy
-from fiber.eccentric.analysis import analyse
+from fiber.studies.eccentric import EccentricStudy
+from fiber.studies.eccentric.analysis import analyse
+from fiber.studies.paper.aggregate import write_table
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")

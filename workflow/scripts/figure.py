@@ -1,11 +1,11 @@
-"""Draw one figure (fiber.figures) from its input tables and write PNG and PDF."""
+"""Draw one figure (fiber.studies.paper.figures) from its input tables and write PNG and PDF."""
 
 import logging
 import sys
 
 import pandas as pd
 
-from fiber import figures
+from fiber.studies.paper import figures
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")

@@ -1,12 +1,12 @@
-"""Collect a stage's point files and analyse them with SALib (fiber.global_sensitivity)."""
+"""Collect a stage's point files and analyse them with SALib (fiber.studies.global_sensitivity)."""
 
 import json
 import logging
 import sys
 from pathlib import Path
 
-from fiber.aggregate import write_table
-from fiber.global_sensitivity import GlobalStudy, analysis
+from fiber.studies.global_sensitivity import GlobalStudy, analysis
+from fiber.studies.paper.aggregate import write_table
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")

@@ -1,4 +1,4 @@
-"""Joint calibration (fiber.global_sensitivity.calibration): propose a set, simulate it beside the default."""
+"""Joint calibration (fiber.studies.global_sensitivity.calibration): propose a set, simulate it beside the default."""
 
 import json
 import logging
@@ -8,9 +8,9 @@ from pathlib import Path
 import pandas as pd
 from joblib import Parallel, delayed
 
-from fiber.aggregate import write_table
-from fiber.global_sensitivity import GlobalStudy, calibration
-from fiber.global_sensitivity.evaluate import evaluate_point, verdict_columns
+from fiber.studies.global_sensitivity import GlobalStudy, calibration
+from fiber.studies.global_sensitivity.evaluate import evaluate_point, verdict_columns
+from fiber.studies.paper.aggregate import write_table
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")

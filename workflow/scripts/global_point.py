@@ -1,9 +1,9 @@
-"""Evaluate one sample point of the global study (fiber.global_sensitivity) into one Parquet file."""
+"""Evaluate one sample point of the global study (fiber.studies.global_sensitivity) into one Parquet file."""
 
 import logging
 import sys
 
-from fiber.global_sensitivity import GlobalStudy
+from fiber.studies.global_sensitivity import GlobalStudy
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")

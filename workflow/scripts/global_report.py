@@ -1,4 +1,4 @@
-"""Figures and results/global_sensitivity.md of the global study (fiber.global_sensitivity.report)."""
+"""Figures and results/global_sensitivity.md of the global study (fiber.studies.global_sensitivity.report)."""
 
 import json
 import logging
@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from fiber.figures import save
-from fiber.global_sensitivity import report
+from fiber.studies.global_sensitivity import report
+from fiber.studies.paper.figures import save
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")

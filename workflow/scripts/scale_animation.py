@@ -1,10 +1,10 @@
-"""The scale study's animation: the largest bundle's Z-disks, wild type beside null (fiber.animation)."""
+"""The scale study's animation: the largest bundle's Z-disks, wild type beside null (fiber.run.animation)."""
 
 import logging
 import sys
 
 from fiber import read_metadata
-from fiber.animation import animate
+from fiber.run.animation import animate
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")

@@ -1,4 +1,4 @@
-"""Figures and results/scale.md of the scale study (fiber.scale.report)."""
+"""Figures and results/scale.md of the scale study (fiber.studies.scale.report)."""
 
 import logging
 import sys
@@ -7,8 +7,8 @@ from pathlib import Path
 import pandas as pd
 
 from fiber import read_result
-from fiber.figures import save
-from fiber.scale import report
+from fiber.studies.paper.figures import save
+from fiber.studies.scale import report
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")

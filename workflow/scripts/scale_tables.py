@@ -1,11 +1,11 @@
-"""Tables of the scale study (fiber.scale.analysis) from its run files."""
+"""Tables of the scale study (fiber.studies.scale.analysis) from its run files."""
 
 import logging
 import sys
 
-from fiber.aggregate import write_table
-from fiber.scale.analysis import analyse
-from fiber.scale.study import ScaleStudy
+from fiber.studies.paper.aggregate import write_table
+from fiber.studies.scale.analysis import analyse
+from fiber.studies.scale.study import ScaleStudy
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")

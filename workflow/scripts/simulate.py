@@ -1,4 +1,4 @@
-"""Run one batch of simulations (fiber.study.run_one per RunSpec), one Parquet file each."""
+"""Run one batch of simulations (fiber.studies.specs.run_one per RunSpec), one Parquet file each."""
 
 import json
 import logging
@@ -6,7 +6,7 @@ import sys
 import time
 from pathlib import Path
 
-from fiber.study import RunSpec, run_one
+from fiber.studies.specs import RunSpec, run_one
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")

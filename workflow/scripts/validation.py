@@ -5,8 +5,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from fiber import aggregate, validation
-from fiber.result import read_metadata
+from fiber.run.result import read_metadata
+from fiber.studies.paper import aggregate, validation
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 sys.stderr = open(snakemake.log[0], "w")

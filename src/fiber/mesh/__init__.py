@@ -1,6 +1,6 @@
 """The fiber mesh and its cross-section geometries (planar sheet, hexagonal bundle)."""
 
-from .build import (
+from fiber.mesh.build import (
     InitialState,
     Links,
     Mesh,
@@ -10,9 +10,9 @@ from .build import (
     lattice_links,
     lattice_of,
 )
-from .hexagonal import hexagonal_lattice
-from .lattice import Lattice
-from .planar import planar_lattice
+from fiber.mesh.hexagonal import hexagonal_lattice
+from fiber.mesh.lattice import Lattice
+from fiber.mesh.planar import planar_lattice
 
 __all__ = ["InitialState", "Lattice", "Links", "Mesh", "build", "build_fiber", "hexagonal_lattice",
            "initial_lengths", "lattice_links", "lattice_of", "planar_lattice"]

@@ -14,13 +14,13 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from ..params import Derived, Params
-from .hexagonal import hexagonal_lattice
-from .lattice import Lattice
-from .planar import planar_lattice
+from fiber.mesh.hexagonal import hexagonal_lattice
+from fiber.mesh.lattice import Lattice
+from fiber.mesh.planar import planar_lattice
+from fiber.model.params import Derived, Params
 
 if TYPE_CHECKING:
-    from ..desmin import Desmin
+    from fiber.model.desmin import Desmin
 
 
 class Links(NamedTuple):

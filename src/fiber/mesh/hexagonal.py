@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from .lattice import Lattice, row_distances, v_order
+from fiber.mesh.lattice import Lattice, row_distances, v_order
 
 # Axial directions of the 6 neighbours of a triangular-lattice point.
 _DIRECTIONS = ((1, 0), (0, 1), (-1, 1), (-1, 0), (0, -1), (1, -1))

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .lattice import Lattice, row_distances
+from fiber.mesh.lattice import Lattice, row_distances
 
 
 def planar_lattice(n_myofibrils: int, pitch_um: float, ecm_area_um2: float) -> Lattice:

@@ -1,5 +1,0 @@
-"""Named parameter sets, one module per source paper (values keyed with their units)."""
-
-from . import meyer2010
-
-__all__ = ["meyer2010"]

@@ -1,0 +1,1 @@
+"""One run: :func:`fiber.simulate`, its observables, and the Parquet result it writes."""

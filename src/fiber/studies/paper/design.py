@@ -1,0 +1,303 @@
+"""The study design: which simulations a configuration asks for, their specs, paths and batches.
+
+One object answers, for the workflow and for a notebook alike, what runs exist. It is built
+from the same dictionary as ``config/config.yaml`` (validated here, each error naming its
+config key) and holds every run as a :class:`Run`: the result file's path, its
+:class:`~fiber.studies.specs.RunSpec` (labels included), its study and its batch, the group of runs one
+workflow job simulates in one process (all seeds of one condition, of one desmin fraction, of
+one direction of every Table 1 parameter, or of every length-tension point short of the
+fixed-end SL in one condition, so a job pays Python's start-up once for many runs).
+
+>>> from fiber.studies.paper.design import Design
+>>> design = Design.from_yaml("config/config.yaml")          # doctest: +SKIP
+>>> tables = run_many(design.specs("fixed-end", "desmin"))   # doctest: +SKIP
+
+gives the same runs, bit for bit, as ``snakemake -j2`` writes under ``results/runs/``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from fiber.errors import ParameterError
+from fiber.model.desmin import Desmin
+from fiber.model.params import Params
+from fiber.model.protocols import FixedEnd, PassiveStretch
+from fiber.numerics.memory import check_fits
+from fiber.numerics.solvers import INTEGRATORS
+from fiber.studies.paper import sensitivity as fsens
+from fiber.studies.specs import RunSpec
+
+CONDITIONS = ("wt", "null")
+FRACTION = {"wt": 1.0, "null": 0.0}
+PLACEMENTS = ("random", "ecm", "central")  # drawn placements a config may list (nearest_ecm is
+# the exact ECM-interface condition, desmin_study.ecm_interfaces)
+STUDIES = ("passive", "fixed-end", "desmin", "sensitivity", "lt", "mesh")
+# config block of each study whose seeds it takes (1..n)
+SEED_BLOCKS = {"passive": "passive", "fixed-end": "fixed_end", "desmin": "desmin_study",
+               "sensitivity": "sensitivity", "lt": "length_tension", "mesh": "mesh_check"}
+
+
+class DesignError(ValueError):
+    """A configuration value the design cannot use; ``key`` is its dotted config key."""
+
+    def __init__(self, key: str, message: str):
+        self.key = key
+        super().__init__(f"'{key}': {message}")
+
+
+def number(x: Any) -> str:
+    """The canonical text of a number in paths and wildcards (3.0 -> '3', 0.10 -> '0.1')."""
+    return f"{float(x):g}"
+
+
+def ecm_interface_fraction(n_myofibrils: int) -> str:
+    """The fraction of links at the two ECM interfaces, 2 of the R + 1 (``nearest_ecm``), as the
+    canonical number text of a path; it still gives exactly their 2 (N - 1) links."""
+    return number(2.0 / (n_myofibrils + 1))
+
+
+def merged_config(*paths: str | Path) -> dict[str, Any]:
+    """Config files merged in order as Snakemake merges ``--configfile``: later files win, nested
+    blocks merge key by key (for the study objects' ``from_yaml``)."""
+    import yaml
+
+    def merge(into: dict, new: Mapping) -> None:
+        for k, v in new.items():
+            if isinstance(v, Mapping) and isinstance(into.get(k), dict):
+                merge(into[k], v)
+            else:
+                into[k] = v
+
+    config: dict[str, Any] = {}
+    for path in paths:
+        merge(config, yaml.safe_load(Path(path).read_text()) or {})
+    return config
+
+
+def settings(c: Mapping[str, Any]) -> tuple[Params, PassiveStretch, FixedEnd, str]:
+    """A config's parameter set, protocols and integrator, validated (errors name the key)."""
+    base = _create(Params, c.get("model") or {}, "model")
+    protocols = c["protocols"]
+    passive = _create(PassiveStretch, protocols["passive"] or {}, "protocols.passive")
+    fixed_end = _create(FixedEnd, protocols["fixed_end"] or {}, "protocols.fixed_end")
+    integrator = c.get("integrator", "default")
+    if integrator not in INTEGRATORS:
+        raise DesignError("integrator", f"unknown integrator {integrator!r}; allowed: {', '.join(INTEGRATORS)}")
+    return base, passive, fixed_end, integrator
+
+
+@dataclass(frozen=True)
+class Run:
+    """One result file the design writes, and what makes it."""
+
+    path: str       # e.g. results/runs/desmin/0.5/ecm/seed3.parquet
+    batch: str      # one workflow job per batch: all seeds of one condition (e.g.
+    # length-tension/3.4/wt), of every drawn placement of one desmin fraction (desmin/0.5), of
+    # every Table 1 parameter in one direction (sensitivity/plus), or of every length-tension
+    # point short of the fixed-end SL in one condition (length-tension/wt)
+    spec: RunSpec   # without labels: exactly what the simulation depends on
+
+
+class Design:
+    """Every run of a configuration (``config/config.yaml`` layout), validated on creation."""
+
+    def __init__(self, config: Mapping[str, Any], runs_dir: str = "results/runs"):
+        self.config = config
+        self.runs_dir = runs_dir
+        self._validate(config)
+        self.runs: dict[str, Run] = {}  # every file the design writes
+        self.members: dict[str, dict[str, dict]] = {st: {} for st in STUDIES}  # path -> labels
+        self._register()
+
+    @classmethod
+    def from_yaml(cls, path: str | Path, runs_dir: str = "results/runs") -> Design:
+        import yaml
+
+        return cls(yaml.safe_load(Path(path).read_text()), runs_dir=runs_dir)
+
+    # ------------------------------------------------------------ checks
+    def _validate(self, c: Mapping[str, Any]) -> None:
+        self.base, self.passive, self.fixed_end, self.integrator = settings(c)
+        n_fixed = c["fixed_end"]["seeds"]
+        self.seeds = {"passive": list(range(1, c["passive"]["seeds"] + 1)),
+                      "fixed-end": list(range(1, n_fixed + 1))}
+        for study in ("desmin", "sensitivity", "lt", "mesh"):
+            block = SEED_BLOCKS[study]
+            n = c[block]["seeds"]
+            if n > n_fixed:
+                raise DesignError(f"{block}.seeds", f"{n} exceeds fixed_end.seeds ({n_fixed}); the "
+                                  "study reuses the fixed-end wild-type/null runs of the same seeds")
+            self.seeds[study] = list(range(1, n + 1)) if c[block]["enabled"] else []
+
+        desmin = c["desmin_study"]
+        for i, f in enumerate(desmin["fractions"]):
+            if not 0.0 < float(f) < 1.0:
+                raise DesignError(f"desmin_study.fractions[{i}]",
+                                  f"{f} is not in (0, 1); 0 and 1 are the null and wild-type runs")
+        for i, p in enumerate(desmin["placements"]):
+            if p not in PLACEMENTS:
+                raise DesignError(f"desmin_study.placements[{i}]",
+                                  f"unknown placement {p!r}; known: {', '.join(PLACEMENTS)}")
+        self.fractions = [number(f) for f in desmin["fractions"]] if desmin["enabled"] else []
+        if len(set(self.fractions)) != len(self.fractions):
+            raise DesignError("desmin_study.fractions", "fractions repeat")
+        self.placements = list(desmin["placements"]) if desmin["enabled"] else []
+        # the Discussion's "until all [ECM links] are present (~20 % desmin)": exactly the links
+        # of the two ECM interfaces, 2 of the R + 1 interfaces (fiber.model.desmin, nearest_ecm)
+        self.interface_fraction = (ecm_interface_fraction(self.base.n_myofibrils)
+                                   if desmin["enabled"] and desmin.get("ecm_interfaces", True) else None)
+
+        sens = c["sensitivity"]
+        self.sensitivity_change = sens["change"]
+        if sens["parameters"] == "all":
+            names = list(fsens.NAMES)
+        else:
+            for i, name in enumerate(sens["parameters"]):
+                if name not in fsens.NAMES:
+                    raise DesignError(f"sensitivity.parameters[{i}]", f"unknown parameter {name!r}; "
+                                      f"known: {', '.join(fsens.NAMES)}")
+            names = list(sens["parameters"])
+        self.sensitivity_parameters = names if sens["enabled"] else []
+        for name in self.sensitivity_parameters:
+            for d in fsens.DIRECTIONS:
+                try:
+                    fsens.perturb(self.base, name, d, self.sensitivity_change)
+                except ParameterError as exc:
+                    raise DesignError("sensitivity.change", f"{name} {d}: {exc}") from None
+
+        lt = c["length_tension"]
+        self.lt_points = [number(x) for x in lt["sl_activation_um"]] if lt["enabled"] else []
+        for i, sl in enumerate(self.lt_points):
+            self.lt_protocol(sl, key=f"length_tension.sl_activation_um[{i}]")
+        # short of the fixed-end SL nothing pops and a point's 10 seeds take ~1.5 s, less than
+        # a job's start-up: those points are one job per condition; beyond it (sarcomeres pop,
+        # 10-50 s a point) one job per point and condition
+        fixed_sl = self.fixed_end.sl_activation_um
+        self.lt_short = [sl for sl in self.lt_points if float(sl) < fixed_sl]
+        self.lt_beyond = [sl for sl in self.lt_points if float(sl) > fixed_sl]
+
+        mesh = c["mesh_check"]
+        # scale 1 (the fixed-end runs themselves) is always part of the comparison
+        self.mesh_scales = (sorted({number(s) for s in mesh["scales"]} | {"1"}, key=float)
+                            if mesh["enabled"] else [])
+        for i, s in enumerate(mesh["scales"] if mesh["enabled"] else []):
+            try:
+                check_fits(self.mesh_params(number(s)), self.integrator)
+            except ParameterError as exc:
+                raise DesignError(f"mesh_check.scales[{i}]", str(exc)) from None
+
+    # ------------------------------------------------------------ what each run is
+    def lt_protocol(self, sl: str, key: str = "length_tension") -> FixedEnd:
+        return _create(FixedEnd, {**self.fixed_end.model_dump(), "sl_activation_um": float(sl)}, key)
+
+    def mesh_params(self, scale: str) -> Params:
+        s = float(scale)
+        return self.base.replace(n_myofibrils=max(2, round(self.base.n_myofibrils * s)),
+                                 n_sarcomeres=max(2, round(self.base.n_sarcomeres * s)))
+
+    def path(self, study: str, *keys: Any, seed: int | str, reuse: bool = True) -> str:
+        """The result file of a run. With ``reuse``, the length-tension point at the fixed-end
+        SL and mesh scale 1 are the fixed-end runs themselves and map to those files; without,
+        keys may be wildcard patterns such as ``"{sl}"``."""
+        if reuse and study == "lt" and float(keys[0]) == self.fixed_end.sl_activation_um:
+            study, keys = "fixed-end", keys[1:]
+        if reuse and study == "mesh" and float(keys[0]) == 1.0:
+            study, keys = "fixed-end", keys[1:]
+        folder = {"lt": "length-tension"}.get(study, study)
+        return "/".join([self.runs_dir, folder, *map(str, keys), f"seed{seed}.parquet"])
+
+    # ------------------------------------------------------------ the registry
+    def _add(self, study: str, keys: tuple, seed: int, protocol, fraction: float, placement: str,
+             params: Params, labels: dict, batch_keys: tuple[int, ...] | None = None) -> None:
+        """Register one run; its batch is named by the study folder and the keys at positions
+        ``batch_keys`` (all of them by default: the seeds of one condition)."""
+        path = self.path(study, *keys, seed=seed)
+        spec = RunSpec.create(protocol=protocol, desmin=Desmin.create(fraction=fraction, placement=placement),
+                              seed=seed, params=params, integrator=self.integrator)
+        self.members[study][path] = labels
+        if path in self.runs:  # a reused run: the same simulation, registered once
+            if self.runs[path].spec != spec:
+                raise AssertionError(f"{path}: two different simulations share one file")
+            return
+        folders = path[len(self.runs_dir) + 1:].split("/")[:-1]  # study folder, then the keys
+        kept = range(len(keys)) if batch_keys is None else batch_keys
+        batch = "/".join([folders[0], *(folders[1 + i] for i in kept)])
+        self.runs[path] = Run(path=path, batch=batch, spec=spec)
+
+    def _register(self) -> None:
+        fe, base = self.fixed_end, self.base
+        for c in CONDITIONS:
+            for s in self.seeds["passive"]:
+                self._add("passive", (c,), s, self.passive, FRACTION[c], "random", base, {"study": "passive"})
+            for s in self.seeds["fixed-end"]:
+                self._add("fixed-end", (c,), s, fe, FRACTION[c], "random", base, {"study": "fixed-end"})
+        for f in self.fractions:
+            for p in self.placements:
+                for s in self.seeds["desmin"]:
+                    self._add("desmin", (f, p), s, fe, float(f), p, base, {"study": "desmin"},
+                              batch_keys=(0,))  # one job per fraction, every drawn placement
+        if self.interface_fraction is not None:
+            f = self.interface_fraction
+            for s in self.seeds["desmin"]:
+                self._add("desmin", (f, "nearest_ecm"), s, fe, float(f), "nearest_ecm", base, {"study": "desmin"})
+        for name in self.sensitivity_parameters:
+            for d in fsens.DIRECTIONS:
+                params = fsens.perturb(base, name, d, self.sensitivity_change)
+                for s in self.seeds["sensitivity"]:
+                    # one job per direction, every parameter: 20 runs of ~0.2 s made a job
+                    # whose start-up (~1.6 s) was a quarter of it (docs/pipeline.md)
+                    self._add("sensitivity", (name, d), s, fe, 1.0, "random", params,
+                              {"study": "sensitivity", "parameter": name, "direction": d},
+                              batch_keys=(1,))
+        for sl in self.lt_points:
+            for c in CONDITIONS:
+                for s in self.seeds["lt"]:
+                    self._add("lt", (sl, c), s, self.lt_protocol(sl), FRACTION[c], "random", base,
+                              {"study": "length-tension"},
+                              batch_keys=(1,) if sl in self.lt_short else None)
+        for sc in self.mesh_scales:
+            for c in CONDITIONS:
+                for s in self.seeds["mesh"]:
+                    self._add("mesh", (sc, c), s, fe, FRACTION[c], "random", self.mesh_params(sc),
+                              {"study": "mesh", "mesh_scale": float(sc)})
+
+    # ------------------------------------------------------------ queries
+    def paths(self, *studies: str) -> list[str]:
+        """Result files each study reads (reused fixed-end runs included), in design order."""
+        return [p for st in studies for p in self.members[st]]
+
+    def labels(self, *studies: str) -> list[dict]:
+        """The aggregate labels of :meth:`paths`, aligned with it."""
+        return [dict(lab) for st in studies for lab in self.members[st].values()]
+
+    def specs(self, *studies: str) -> list[RunSpec]:
+        """The runs of ``studies`` as specs with their labels, for :func:`fiber.studies.batch.run_many`."""
+        return [self.runs[p].spec.model_copy(update={"labels": lab})
+                for st in studies for p, lab in self.members[st].items()]
+
+    def sensitivity_baseline(self) -> list[str]:
+        """The wild-type fixed-end runs the Table 1 perturbations are paired with."""
+        return [self.path("fixed-end", "wt", seed=s) for s in self.seeds["sensitivity"]]
+
+    def batches(self) -> dict[str, list[Run]]:
+        out: dict[str, list[Run]] = {}
+        for run in self.runs.values():
+            out.setdefault(run.batch, []).append(run)
+        return out
+
+    def spec(self, path: str) -> RunSpec:
+        try:
+            return self.runs[path].spec
+        except KeyError:
+            raise KeyError(f"{path}: not a run of this design") from None
+
+
+def _create(cls, values: Mapping[str, Any], key: str):
+    try:
+        return cls.create(**values)
+    except ParameterError as exc:
+        raise DesignError(key, str(exc)) from None
