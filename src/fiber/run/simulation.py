@@ -63,11 +63,9 @@ def simulate(protocol: PassiveStretch | FixedEnd | Eccentric, params: Params | N
     mesh, init, mask = build_fiber(params, desmin, seed, protocol.sl_start_um, lattice)
     solver = make_integrator(integrator, mesh, **integrator_options)
     plan = phases(protocol, N, float(init.sl.mean()))
-    recorder = _Recorder(mesh, lattice, params, trace_row, record_positions)
-    contractions = None
-    if isinstance(protocol, Eccentric):
-        contractions = ContractionLog(protocol, mesh, params)
-        recorder.extra = contractions.observe
+    contractions = ContractionLog(protocol, mesh, params) if isinstance(protocol, Eccentric) else None
+    recorder = _Recorder(mesh, lattice, params, trace_row, record_positions,
+                         extra=None if contractions is None else contractions.observe)
     bar = _progress(progress, sum(p.duration_s for p in plan))
 
     wall0 = time.perf_counter()
@@ -140,7 +138,9 @@ class _Recorder:
     """Collects the observables at sample times into tidy rows."""
 
     def __init__(self, mesh, lattice, params: Params, trace_row: int,
-                 record_positions: bool = False):
+                 record_positions: bool = False,
+                 extra: Callable[[np.ndarray], dict] | None = None):
+        """``extra(x)`` returns a protocol's own columns of the time series at positions ``x``."""
         self.mesh = mesh
         self.lattice = lattice
         self.probe = obs.Probe(mesh, lattice.neighbours)  # row indices worked out once per run
@@ -155,7 +155,7 @@ class _Recorder:
         self.position_rows: list[tuple] | None = [] if record_positions else None
         self.snapshots: dict[str, np.ndarray] = {}
         self.activation_start: float | None = None
-        self.extra: Callable[[np.ndarray], dict] | None = None  # protocol-specific columns
+        self.extra = extra
 
     def record(self, t, phase, t_phase, x, v, lce, grips, grip_velocity, stagger, trace):
         mesh, probe = self.mesh, self.probe
