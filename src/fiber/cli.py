@@ -121,7 +121,11 @@ def _run(args) -> int:
                           progress=progress, record_positions=args.positions, **options)
     for message in result.summary["warnings"][len(early):]:  # the result's own findings
         print(f"fiber: warning: {message}", file=sys.stderr)
-    result.to_parquet(args.out)
+    try:
+        result.to_parquet(args.out)
+    except OSError as exc:
+        raise OSError(f"could not write the result to {args.out}: {exc.strerror or exc}; no "
+                      "file was left there. Free some space, or give another --out") from None
     print(json.dumps(_summary(result.summary)))
     return 0
 
@@ -174,6 +178,9 @@ def main(argv: list[str] | None = None) -> int:
     except ParameterError as exc:
         print(f"fiber: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # Ctrl-C: a result is written only once complete, so none is left
+        print("fiber: interrupted", file=sys.stderr)
+        return 130
     except BrokenPipeError:  # e.g. `fiber params | head`: the reader left, nothing is wrong
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0

@@ -25,8 +25,10 @@ class SimulationError(RuntimeError):
     """The integration left the physical range (NaN, inf or a non-physical length) or could not
     continue (the step-size control of the default integrator fell below its minimum step)."""
 
-    def __init__(self, message: str, time_s: float, row: int, column: int):
-        super().__init__(f"{message} at t = {time_s:.6g} s, row {row}, column {column}")
+    def __init__(self, message: str, time_s: float, row: int | None = None,
+                 column: int | None = None):
+        where = "" if row is None else f", row {row}, column {column}"
+        super().__init__(f"{message} at t = {time_s:.6g} s{where}")
         self.problem = message
         self.time_s = time_s
         self.row = row

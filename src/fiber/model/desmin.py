@@ -71,6 +71,21 @@ class Desmin(BaseModel):
                 f"desmin 'fraction': expected wt, null or a number in [0, 1] (got {text!r})") from None
         return cls.create(fraction=value, placement=placement)
 
+    @classmethod
+    def coerce(cls, value: Desmin | str | float | None, argument: str = "desmin") -> Desmin:
+        """A :class:`Desmin`, ``"wt"``/``"null"`` or a fraction (as :meth:`parse`); ``None`` is
+        wild type. Anything else is a :class:`TypeError` naming ``argument``."""
+        if value is None:
+            return cls()
+        if isinstance(value, Desmin):
+            return value
+        if isinstance(value, str):
+            return cls.parse(value)
+        if isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool):
+            return cls.create(fraction=float(value))
+        raise TypeError(f"{argument}: expected a fiber.Desmin, 'wt', 'null' or a fraction in "
+                        f"[0, 1] (got {type(value).__name__} {value!r})")
+
     @property
     def label(self) -> str:
         if self.fraction == 1.0:

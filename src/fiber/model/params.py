@@ -94,11 +94,7 @@ class Params(BaseModel):
             raise ValueError(
                 "ecm_sl_max_um must exceed reference_sl_um for ecm_model = 'linear' (the Hookean ECM is "
                 f"stress-free at its initial length; got {self.ecm_sl_max_um} <= {self.reference_sl_um})")
-        # finite inputs can still overflow in the unit conversion (e.g. a modulus of 1e308 MPa)
-        bad = [k for k, v in vars(self.derived()).items()
-               if isinstance(v, float) and not math.isfinite(v)]
-        if bad:
-            raise ValueError(f"derived constants are not finite (overflow): {', '.join(bad)}")
+        self.derived()  # finite inputs can still overflow or vanish in the unit conversion
         return self
 
     # ------------------------------------------------------------------
@@ -144,10 +140,32 @@ class Derived:
 
     @classmethod
     def from_params(cls, p: Params) -> Derived:
+        """Convert, raising ValueError naming the fields of a constant that overflows, or that
+        vanishes where the equations divide by it (lengths, areas, forces, stiffnesses)."""
+        try:
+            derived = cls._convert(p)
+        except (OverflowError, ZeroDivisionError) as exc:
+            raise ValueError(f"the unit conversion fails ({exc}): a value many orders of "
+                             "magnitude outside its plausible range (`fiber params`)") from None
+        for name, value in vars(derived).items():
+            if not isinstance(value, float):
+                continue
+            must_be_positive = name not in MAY_VANISH
+            if not math.isfinite(value) or (must_be_positive and value <= 0.0):
+                fields = ", ".join(DERIVED_FROM[name])
+                raise ValueError(
+                    f"derived constant {name} = {value:g} from {fields}: "
+                    f"{'overflows' if not math.isfinite(value) else 'vanishes'} in the simulator's "
+                    "units (um, s, nN); a value many orders of magnitude outside its plausible "
+                    "range (`fiber params`)")
+        return derived
+
+    @classmethod
+    def _convert(cls, p: Params) -> Derived:
         if p.myofibril_section == "slice":  # M-17: a 2D slice of the mesh depth
             a_myo = p.myofibril_diameter_um * p.mesh_depth_um
         else:
-            a_myo = math.pi * (p.myofibril_diameter_um / 2) ** 2
+            a_myo = math.pi * _square(p.myofibril_diameter_um / 2)
         a_ecm = p.endomysium_thickness_um * p.mesh_depth_um
         eta = p.passive_viscosity_kPa_s  # kPa s == nN s / um^2
         p0 = p.max_contractile_stress_kPa * a_myo
@@ -155,7 +173,7 @@ class Derived:
         # dg/dw at w = v/Vmax = 0: Hill shortening slope 1 + 1/(a/P0); lengthening is `ratio` x it
         lengthening_slope = p.fv_lengthening_slope_ratio * (1 + 1 / p.hill_a_over_p0)
         desmin_rest = p.myofibril_spacing_nm * 1e-3
-        a_desmin = math.pi * (p.desmin_filament_diameter_nm * 1e-3 / 2) ** 2
+        a_desmin = math.pi * _square(p.desmin_filament_diameter_nm * 1e-3 / 2)
         return cls(
             area_myofibril_um2=a_myo,
             area_ecm_um2=a_ecm,
@@ -180,6 +198,43 @@ class Derived:
             lt_values=(0.0, p.lt_knee_force, 1.0, 1.0, 0.0),
         )
 
+
+def _square(x: float) -> float:
+    """x ** 2, inf where it overflows (float ** raises where * gives inf), so that the check of
+    the derived constants names the fields; ``x * x`` would round differently from ``x ** 2``."""
+    try:
+        return x ** 2
+    except OverflowError:
+        return math.inf
+
+
+# The fields each derived constant is formed from, named when one overflows or vanishes.
+_AREA = ("myofibril_diameter_um", "mesh_depth_um", "myofibril_section")
+_ECM_AREA = ("endomysium_thickness_um", "mesh_depth_um")
+DERIVED_FROM: dict[str, tuple[str, ...]] = {
+    "area_myofibril_um2": _AREA,
+    "area_ecm_um2": _ECM_AREA,
+    "p0_nN": ("max_contractile_stress_kPa", *_AREA),
+    "se_stiffness_nN_per_um": ("max_contractile_stress_kPa", *_AREA, "se_extension_at_p0_um"),
+    "vmax_um_per_s": ("vmax_L_per_s", "reference_sl_um"),
+    "c_myofibril_nNs_per_um": ("passive_viscosity_kPa_s", *_AREA, "reference_sl_um"),
+    "c_ecm_nNs_per_um": ("passive_viscosity_kPa_s", *_ECM_AREA, "reference_sl_um"),
+    "c_tendon_nNs_per_um": ("passive_viscosity_kPa_s", *_AREA, "tendon_length_um"),
+    "c_tendon_ecm_nNs_per_um": ("passive_viscosity_kPa_s", *_ECM_AREA, "tendon_length_um"),
+    "p_myofibril_nN": ("passive_stress_at_m_kPa", *_AREA),
+    "p_ecm_nN": ("ecm_stress_at_slmax_kPa", *_ECM_AREA),
+    "k_tendon_nN_per_um": ("tendon_modulus_MPa", *_AREA, "tendon_length_um"),
+    "k_tendon_ecm_nN_per_um": ("tendon_modulus_MPa", *_ECM_AREA, "tendon_length_um"),
+    "k_desmin_nN_per_um": ("desmin_modulus_MPa", "desmin_filament_diameter_nm", "myofibril_spacing_nm"),
+    "k_ecm_linear_nN_per_um": ("ecm_stress_at_slmax_kPa", *_ECM_AREA, "ecm_sl_max_um", "reference_sl_um"),
+    "desmin_rest_um": ("myofibril_spacing_nm",),
+    "fv_kappa": ("fv_lengthening_slope_ratio", "hill_a_over_p0", "fv_lengthening_max"),
+}
+# Derived constants that may be zero: the passive scales and the desmin and ECM springs (a
+# fiber without passive tension, desmin stiffness or ECM stress is a valid thought experiment),
+# and the FV shape (kappa = 0 is a straight lengthening branch)
+MAY_VANISH = frozenset({"p_myofibril_nN", "p_ecm_nN", "k_desmin_nN_per_um",
+                        "k_ecm_linear_nN_per_um", "fv_kappa"})
 
 # Fields that only act through desmin links (Eq 1 rest length and spring constant, placement):
 # a run without links does not depend on them, one with all links not on the placement.

@@ -9,6 +9,7 @@ from importlib.metadata import PackageNotFoundError, version
 import numpy as np
 import pandas as pd
 
+from fiber.errors import SimulationError
 from fiber.mesh import build_fiber, lattice_of
 from fiber.model import plausibility
 from fiber.model.desmin import Desmin
@@ -31,20 +32,26 @@ ProgressFn = Callable[[float], None]
 
 
 def simulate(protocol: PassiveStretch | FixedEnd | Eccentric, params: Params | None = None,
-             desmin: Desmin | None = None, seed: int = 0, integrator: str = "default",
+             desmin: Desmin | str | float | None = None, seed: int = 0, integrator: str = "default",
              progress: ProgressFn | bool | None = None, record_positions: bool = False,
              **integrator_options) -> Result:
     """Simulate ``protocol`` on a fiber built from ``params`` with ``desmin`` links.
 
-    ``seed`` determines everything random (lambda variation, link placement): the same
+    ``params`` is a :class:`~fiber.Params` (``None``: the defaults); ``desmin`` a
+    :class:`~fiber.Desmin`, ``"wt"``, ``"null"`` or a fraction of the links (``None``: wild
+    type). ``seed`` determines everything random (lambda variation, link placement): the same
     inputs give bit-identical results. The lambda variation and the link placement use
     independent streams, so fibers of one seed are identical across desmin conditions.
     ``progress`` is a callback receiving the completed fraction, or True for a bar.
     ``record_positions`` stores every node's position at the stagger samples (the Result's
     ``positions`` and ``cross_section`` tables, for :mod:`fiber.run.animation`); off, both are empty.
     """
-    params = params or Params()
-    desmin = desmin or Desmin()
+    if params is None:
+        params = Params()
+    elif not isinstance(params, Params):
+        raise TypeError(f"params: expected a fiber.Params or None (got {type(params).__name__}); "
+                        "build one with fiber.Params(name=value, ...)")
+    desmin = Desmin.coerce(desmin)
     if not isinstance(protocol, PROTOCOL_CLASSES):
         raise TypeError("protocol must be PassiveStretch, FixedEnd or Eccentric, got "
                         f"{type(protocol).__name__}")
@@ -80,19 +87,24 @@ def simulate(protocol: PassiveStretch | FixedEnd | Eccentric, params: Params | N
                 recorder.snapshot("sl_activation_um", x)
             recorder.trace(t, x)
 
-    before_phase = None if contractions is None else (lambda phase: contractions.begin_phase(phase, solver))
-    for phase, k, t_sample, ts, xs, lces, vs in step_phases(plan, solver, x, lce, grips, before_phase,
-                                                            at_phase_start):
-        row = recorder.record(t_sample, phase.name, ts, xs, vs, lces, solver.grips_at(t_sample),
-                              solver.grip_velocity, bool(phase.stagger_at[k]), bool(phase.trace_at[k]))
+    try:
+        before_phase = None if contractions is None else (lambda phase: contractions.begin_phase(phase, solver))
+        for phase, k, t_sample, ts, xs, lces, vs in step_phases(plan, solver, x, lce, grips, before_phase,
+                                                                at_phase_start):
+            row = recorder.record(t_sample, phase.name, ts, xs, vs, lces, solver.grips_at(t_sample),
+                                  solver.grip_velocity, bool(phase.stagger_at[k]), bool(phase.trace_at[k]))
+            if contractions is not None:
+                contractions.sample(phase, row)
+            if bar:
+                bar(t_sample)
+        x = solver.x
+        recorder.snapshot("sl_final_um", x)
         if contractions is not None:
-            contractions.sample(phase, row)
-        if bar:
-            bar(t_sample)
-    x = solver.x
-    recorder.snapshot("sl_final_um", x)
-    if contractions is not None:
-        contractions.finish(solver)
+            contractions.finish(solver)
+    except ArithmeticError as exc:  # a division by zero or an overflow in a compiled kernel
+        raise SimulationError(
+            f"arithmetic fault in the model's equations ({type(exc).__name__}: {exc}); "
+            + _suspects(param_warnings), solver.t) from None
     wall = time.perf_counter() - wall0
     if bar:
         bar(None)
@@ -116,6 +128,13 @@ def simulate(protocol: PassiveStretch | FixedEnd | Eccentric, params: Params | N
     )
     return Result(protocol=protocol, params=params, desmin=desmin, seed=seed,
                   integrator=integrator, summary=summary, version=__version__, **tables)
+
+
+def _suspects(param_warnings: list[str]) -> str:
+    """What to look at when a run faults: the parameters outside their plausible ranges."""
+    if not param_warnings:
+        return "no parameter is outside its plausible range (please report this run)"
+    return "parameters outside their plausible ranges: " + "; ".join(param_warnings)
 
 
 def _progress(progress, total_s: float):
