@@ -85,8 +85,8 @@ def test_non_finite_parameters_are_refused_by_name(field, value):
 
 
 def test_overflowing_derived_constants_are_refused():
-    with pytest.raises(fiber.ParameterError, match="k_tendon_nN_per_um"):
-        fiber.Params.create(tendon_modulus_MPa=1e308)
+    with pytest.raises(fiber.ParameterError, match="c_myofibril_nNs_per_um"):
+        fiber.Params.create(passive_viscosity_kPa_s=1e308, mesh_depth_um=1e3)
 
 
 @pytest.mark.parametrize("cls, field", [

@@ -59,42 +59,67 @@ def test_a_desmin_string_outside_the_choices_is_a_parameter_error():
         fiber.simulate(SHORT, TINY, 1.5, seed=1)
 
 
-@pytest.mark.parametrize("field, value, constant", [
-    ("desmin_filament_diameter_nm", 1e200, "k_desmin_nN_per_um"),  # ** 2 raised OverflowError
-    ("myofibril_diameter_um", 1e200, "area_myofibril_um2"),
-    ("tendon_modulus_MPa", 1e306, "k_tendon_nN_per_um"),
-    ("max_contractile_stress_kPa", 5e-324, "p0_nN"),  # underflows to zero: a division by it
+@pytest.mark.parametrize("field, value, limit", [
+    ("myofibril_spacing_nm", 1e-300, "thinner than an atom"),  # divided by zero in a kernel
+    ("myofibril_spacing_nm", 1e-12, "thinner than an atom"),  # 49,137 steps for 2 x 6
+    ("desmin_filament_diameter_nm", 1e200, "longer than a muscle"),  # ** 2 overflowed
+    ("tendon_modulus_MPa", 1e7, "stiffer than diamond"),
+    ("max_contractile_stress_kPa", 1e13, "stress above diamond's modulus"),
 ])
-def test_derived_constants_that_overflow_or_vanish_are_refused_naming_their_fields(field, value, constant):
-    overrides = {field: value}
-    if field == "myofibril_diameter_um":
-        overrides["myofibril_section"] = "circle"
+def test_values_beyond_a_physical_limit_are_refused_naming_the_field_and_the_limit(field, value, limit):
+    with pytest.raises(fiber.ParameterError) as err:
+        fiber.Params.create(**{field: value})
+    message = str(err.value)
+    assert message.startswith(f"parameter '{field}': ") and limit in message
+
+
+def test_every_hard_limit_admits_the_plausible_range():
+    from fiber.model.params import HARD_LIMITS
+    from fiber.model.plausibility import plausible_range
+
+    for name, (low, high, _) in HARD_LIMITS.items():
+        plausible = plausible_range(name)
+        if plausible is not None:
+            assert low <= plausible[0] and plausible[1] < high, name
+
+
+@pytest.mark.parametrize("overrides, field, constant", [
+    ({"passive_viscosity_kPa_s": 1e308, "mesh_depth_um": 1e3}, "passive_viscosity_kPa_s",
+     "c_myofibril_nNs_per_um"),
+    ({"vmax_L_per_s": 1e308}, "vmax_L_per_s", "vmax_um_per_s"),
+    # underflows to zero: the SE stiffness divides by it
+    ({"max_contractile_stress_kPa": 5e-324}, "max_contractile_stress_kPa", "p0_nN"),
+])
+def test_derived_constants_that_overflow_or_vanish_are_refused_naming_their_fields(overrides, field, constant):
     with pytest.raises(fiber.ParameterError) as err:
         fiber.Params.create(**overrides)
     message = str(err.value)
     assert f"derived constant {constant}" in message and field in message
-    assert "Traceback" not in message
 
 
-def test_an_arithmetic_fault_in_a_kernel_is_a_simulation_error_naming_the_suspects():
-    # a spacing 300 orders of magnitude below its range divides by zero in a compiled kernel
-    params = TINY.replace(myofibril_spacing_nm=1e-300)
+def _faulting_steps(*args, **kwargs):
+    yield from ()
+    raise ZeroDivisionError("division by zero")
+
+
+def test_an_arithmetic_fault_in_a_kernel_is_a_simulation_error_naming_the_suspects(monkeypatch):
+    monkeypatch.setattr("fiber.run.simulation.step_phases", _faulting_steps)
+    params = TINY.replace(myofibril_spacing_nm=1.0)  # implausible (10-50 nm), within the limits
     with pytest.raises(fiber.SimulationError) as err:
         fiber.simulate(SHORT, params, "wt", seed=1)
     message = str(err.value)
     assert "arithmetic fault" in message and "ZeroDivisionError" in message
-    assert "myofibril_spacing_nm = 1e-300" in message and "at t = " in message
+    assert "myofibril_spacing_nm = 1" in message and "at t = 0 s" in message
 
 
-def test_cli_arithmetic_fault_is_one_line_not_a_traceback(tmp_path):
+def test_cli_simulation_failure_is_one_line_not_a_traceback(tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr("fiber.run.simulation.step_phases", _faulting_steps)
     out = tmp_path / "x.parquet"
-    proc = subprocess.run([FIBER, "run", "fixed-end", "--myofibrils", "2", "--sarcomeres", "6",
-                           "--param", "myofibril_spacing_nm=1e-300", "--protocol-param",
-                           "activation_duration_s=0.02", "--out", str(out)],
-                          capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 3, proc.stderr
-    assert "Traceback" not in proc.stderr
-    assert "fiber: simulation failed, no result written: arithmetic fault" in proc.stderr
+    status = cli.main(["run", "fixed-end", "--myofibrils", "2", "--sarcomeres", "6",
+                       "--protocol-param", "activation_duration_s=0.02", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert status == 3 and "Traceback" not in err
+    assert "fiber: simulation failed, no result written: arithmetic fault" in err
     assert not out.exists()
 
 

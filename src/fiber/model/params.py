@@ -11,12 +11,43 @@ import math
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 
 from fiber.errors import ParameterError
 from fiber.model.parameter_sets import meyer2010
 
 _D = {**meyer2010.TABLE1, **meyer2010.OPEN_CHOICES}
+
+# Hard physical limits (docs: model reference P-3), refused before any work: beyond them a value
+# describes no muscle, where the plausible ranges (P-1, P-2) only warn. No structure is thinner
+# than an atom (0.1 nm) or longer than a muscle (1 m); no solid is stiffer than diamond
+# (Young's modulus 1.2 TPa) or bears a stress above its modulus.
+_ATOM_UM, _MUSCLE_UM, _DIAMOND_MPA = 1e-4, 1e6, 1.2e6
+_SIZE = (_ATOM_UM, _MUSCLE_UM, "no structure is thinner than an atom (0.1 nm) or longer than a muscle (1 m)")
+_LENGTH = (0.0, _MUSCLE_UM, "no length of a fiber exceeds a muscle's (1 m)")
+_STIFF = (0.0, _DIAMOND_MPA, "no solid is stiffer than diamond (1.2 TPa)")
+_STRESS = (0.0, _DIAMOND_MPA * 1e3, "no solid bears a stress above diamond's modulus (1.2 TPa)")
+HARD_LIMITS: dict[str, tuple[float, float, str]] = {
+    "myofibril_spacing_nm": (_ATOM_UM * 1e3, _MUSCLE_UM * 1e3, _SIZE[2]),
+    "desmin_filament_diameter_nm": (_ATOM_UM * 1e3, _MUSCLE_UM * 1e3, _SIZE[2]),
+    "myofibril_diameter_um": _SIZE, "endomysium_thickness_um": _SIZE, "mesh_depth_um": _SIZE,
+    "tendon_length_um": _SIZE,
+    **dict.fromkeys(("sl_range_um", "passive_m_um", "passive_lambda_um", "lt_zero_short_um",
+                     "lt_zero_long_um", "lt_plateau_start_um", "lt_plateau_end_um", "lt_knee_um",
+                     "reference_sl_um", "se_extension_at_p0_um", "ecm_sl_max_um", "ecm_lambda_um"),
+                    _LENGTH),
+    "desmin_modulus_MPa": _STIFF, "tendon_modulus_MPa": _STIFF,
+    **dict.fromkeys(("max_contractile_stress_kPa", "passive_stress_at_m_kPa",
+                     "ecm_stress_at_slmax_kPa"), _STRESS),
+}
 
 
 def _f(name: str, desc: str, **limits: float) -> Any:
@@ -81,6 +112,15 @@ class Params(BaseModel):
     stress_force: Literal["myofibril", "total"] = _f("stress_force", "force that 'stress' divides (M-13)")
     myofibril_section: Literal["circle", "slice"] = _f(
         "myofibril_section", "myofibril cross-section: pi d^2/4 ('circle') or d x mesh depth ('slice') (M-17)")
+
+    @field_validator(*HARD_LIMITS)
+    @classmethod
+    def _within_physical_limits(cls, value: float, info: ValidationInfo) -> float:
+        low, high, limit = HARD_LIMITS[info.field_name]
+        if not low <= value <= high:
+            raise ValueError(f"{value:g} lies beyond a physical limit ({limit}: allowed "
+                             f"{low:g}-{high:g}), not merely outside its plausible range")
+        return value
 
     @model_validator(mode="after")
     def _check_order(self) -> Params:
