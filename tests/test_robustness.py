@@ -12,8 +12,10 @@ import signal
 import subprocess
 import sys
 import time
+import warnings
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import fiber
@@ -161,3 +163,72 @@ def test_a_folder_that_cannot_be_made_is_named(tmp_path, capsys):
                        "--protocol-param", "activation_duration_s=0.02", "--out", str(out)])
     err = capsys.readouterr().err
     assert status == 2 and str(out) in err and "Traceback" not in err
+
+
+# ---------------------------------------------------------------- every numeric field, tiny to huge
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+FIXED_MESH = {"n_myofibrils", "n_sarcomeres"}  # the fiber stays tiny: the values are the test
+PROTOCOLS = {cls: cls(activation_duration_s=0.02) if cls is fiber.FixedEnd else
+             cls(n_contractions=1, rest_s=0.1) if cls is fiber.Eccentric else cls()
+             for cls in (fiber.PassiveStretch, fiber.FixedEnd, fiber.Eccentric)}
+WALL_BOUND_S = 60.0  # a run of a 2 x 6 fiber takes well under a second with plausible values
+
+
+def _numeric_fields(model) -> list[str]:
+    return [name for name, f in type(model).model_fields.items()
+            if f.annotation in (float, int, float | None, int | None) and name not in FIXED_MESH]
+
+
+def _scaled(default: float | int | None, is_int: bool):
+    """Values from 1e-12 to 1e12 times the default (log-uniform), and the edges 0 and -1."""
+    base = 1.0 if not default else abs(default)
+    factors = st.floats(-12, 12).map(lambda e: base * 10.0 ** e)
+    edge = st.sampled_from([0.0, -1.0, base])
+    values = st.one_of(factors, edge)
+    return values.map(lambda v: int(min(v, 1e9)) if is_int else v)
+
+
+@st.composite
+def _case(draw):
+    target = draw(st.sampled_from(["params", *PROTOCOLS]))
+    model = TINY if target == "params" else PROTOCOLS[target]
+    name = draw(st.sampled_from(_numeric_fields(model)))
+    field = type(model).model_fields[name]
+    default = getattr(model, name)
+    value = draw(_scaled(default, field.annotation in (int, int | None)))
+    return target, name, value
+
+
+@pytest.fixture(scope="module")
+def compiled_kernels():
+    """Compile (or load) the kernels once, so that the time bound measures runs alone."""
+    for protocol in PROTOCOLS.values():
+        fiber.simulate(protocol, TINY, "wt", seed=1)
+
+
+@settings(max_examples=120, deadline=None, derandomize=True, database=None,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(case=_case())
+def test_any_single_value_gives_a_finite_result_or_the_projects_error(compiled_kernels, case):
+    target, name, value = case
+    params, protocol = TINY, PROTOCOLS[fiber.FixedEnd]
+    t0 = time.perf_counter()
+    try:
+        if target == "params":
+            params = fiber.Params.create(**{**TINY.model_dump(), name: value})
+        else:
+            protocol = target.create(**{**PROTOCOLS[target].model_dump(), name: value})
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # implausible values warn: that is their purpose
+            result = fiber.simulate(protocol, params, "wt", seed=1)
+    except (fiber.ParameterError, fiber.SimulationError):
+        return
+    finally:
+        assert time.perf_counter() - t0 < WALL_BOUND_S, (target, name, value)
+    numbers = {k: v for k, v in result.summary.items()
+               if isinstance(v, float) and k not in ("wall_s",)}
+    assert all(np.isfinite(v) or np.isnan(v) for v in numbers.values())
+    assert np.isfinite(result.time_series["stress_kPa"]).all(), (target, name, value)

@@ -199,13 +199,56 @@ def _eccentric_phases(protocol: Eccentric, n_sarcomeres: int) -> list[Phase]:
     return out
 
 
+# Beyond these a protocol describes no experiment (an isolated fiber lives hours, not days) or
+# asks for more samples than any figure reads; refused before any work (model reference P-3).
+MAX_DURATION_S = 86_400.0
+MAX_SAMPLES = 1_000_000
+_TIMING_FIELDS = {
+    "passive": "grip_speed_mm_per_s, stretch_sample_strain",
+    "fixed-end": "grip_speed_mm_per_s, stretch_sample_strain, activation_duration_s, "
+                 "sample_interval_s",
+    "eccentric": "grip_speed_mm_per_s, stretch_sample_strain, n_contractions, speed_L_per_s, "
+                 "the phase durations, sample_interval_s, rest_sample_interval_s",
+}
+
+
+def _check_size(protocol, n_sarcomeres: int, sl_from: float) -> None:
+    """Refuse a protocol longer than a day or sampled more than a million times, before its
+    sample times are made (a 1e-12 s interval would ask for 1e12 of them)."""
+    speed = protocol.grip_speed_mm_per_s * 1e3
+    sl_to = protocol.sl_end_um if isinstance(protocol, PassiveStretch) else protocol.sl_activation_um
+    duration = n_sarcomeres * max(sl_to - sl_from, 0.0) / speed
+    samples = max(sl_to - sl_from, 0.0) / sl_from / protocol.stretch_sample_strain
+    if isinstance(protocol, FixedEnd):
+        duration += protocol.activation_duration_s
+        samples += protocol.activation_duration_s / protocol.sample_interval_s
+    elif isinstance(protocol, Eccentric):
+        stretch = protocol.strain / protocol.speed_L_per_s
+        active = protocol.isometric_s + stretch + protocol.hold_s + protocol.relax_s
+        resting = stretch + protocol.rest_s
+        duration += protocol.n_contractions * (active + resting) + protocol.rest_s
+        samples += protocol.n_contractions * (active / protocol.sample_interval_s
+                                              + resting / protocol.rest_sample_interval_s)
+    what = f"protocol {protocol.kind} ({_TIMING_FIELDS[protocol.kind]})"
+    if duration > MAX_DURATION_S:
+        raise ParameterError(f"{what}: lasts {duration:.3g} s on {n_sarcomeres} sarcomeres, more "
+                             f"than a day ({MAX_DURATION_S:g} s): no experiment on an isolated "
+                             "fiber lasts that long")
+    if samples > MAX_SAMPLES:
+        raise ParameterError(f"{what}: asks for {samples:.3g} samples, more than "
+                             f"{MAX_SAMPLES:,}: sample less often")
+
+
 def phases(protocol: PassiveStretch | FixedEnd | Eccentric, n_sarcomeres: int,
            mean_sl0_um: float) -> list[Phase]:
     """The phases of ``protocol`` for a fiber whose actual initial mean SL is ``mean_sl0_um``.
 
     Targets are mean SLs; the grip travel is N x (target - initial mean SL), which neglects
-    tendon strain (< 0.1 % of the fiber length for these loads).
+    tendon strain (< 0.1 % of the fiber length for these loads). Raises
+    :class:`~fiber.ParameterError` for a protocol longer than a day or sampled more than a
+    million times.
     """
+    _check_size(protocol, n_sarcomeres, mean_sl0_um)
     if isinstance(protocol, PassiveStretch):
         return [_stretch_phase(mean_sl0_um, protocol.sl_end_um, n_sarcomeres, protocol)]
     out = []

@@ -9,7 +9,7 @@ from importlib.metadata import PackageNotFoundError, version
 import numpy as np
 import pandas as pd
 
-from fiber.errors import SimulationError
+from fiber.errors import ParameterError, SimulationError
 from fiber.mesh import build_fiber, lattice_of
 from fiber.model import plausibility
 from fiber.model.desmin import Desmin
@@ -56,7 +56,7 @@ def simulate(protocol: PassiveStretch | FixedEnd | Eccentric, params: Params | N
         raise TypeError("protocol must be PassiveStretch, FixedEnd or Eccentric, got "
                         f"{type(protocol).__name__}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed: must be a non-negative integer (got {seed!r})")
+        raise ParameterError(f"seed: must be a non-negative integer (got {seed!r})")
     seed = int(seed)
     R, N = params.n_myofibrils, params.n_sarcomeres
     lattice = lattice_of(params)
@@ -64,7 +64,7 @@ def simulate(protocol: PassiveStretch | FixedEnd | Eccentric, params: Params | N
     trace_row = getattr(protocol, "trace_myofibril", None) or (
         (R + 1) // 2 if lattice.kind == "planar" else lattice.central_myofibril)
     if trace_row > R:
-        raise ValueError(f"protocol 'trace_myofibril': must be in 1..{R} (got {trace_row})")
+        raise ParameterError(f"protocol 'trace_myofibril': must be in 1..{R} (got {trace_row})")
     param_warnings = plausibility.parameter_warnings(params)
     plausibility.warn(param_warnings)
     mesh, init, mask = build_fiber(params, desmin, seed, protocol.sl_start_um, lattice)
