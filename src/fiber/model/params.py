@@ -26,7 +26,7 @@ from fiber.model.parameter_sets import meyer2010
 
 _D = {**meyer2010.TABLE1, **meyer2010.OPEN_CHOICES}
 
-# Hard physical limits (docs: model reference P-3), refused before any work: beyond them a value
+# Hard physical limits (model reference P-4), refused before any work: beyond them a value
 # describes no muscle, where the plausible ranges (P-1, P-2) only warn. No structure is thinner
 # than an atom (0.1 nm) or longer than a muscle (1 m); no solid is stiffer than diamond
 # (Young's modulus 1.2 TPa) or bears a stress above its modulus.

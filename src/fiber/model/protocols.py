@@ -200,7 +200,7 @@ def _eccentric_phases(protocol: Eccentric, n_sarcomeres: int) -> list[Phase]:
 
 
 # Beyond these a protocol describes no experiment (an isolated fiber lives hours, not days) or
-# asks for more samples than any figure reads; refused before any work (model reference P-3).
+# asks for more samples than any figure reads; refused before any work (model reference P-4).
 MAX_DURATION_S = 86_400.0
 MAX_SAMPLES = 1_000_000
 _TIMING_FIELDS = {
