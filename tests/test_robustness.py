@@ -85,6 +85,18 @@ def test_every_hard_limit_admits_the_plausible_range():
             assert low <= plausible[0] and plausible[1] < high, name
 
 
+@pytest.mark.parametrize("protocol, message", [
+    (fiber.FixedEnd(sample_interval_s=1e-12), "asks for 2.5e+12 samples"),
+    (fiber.PassiveStretch(grip_speed_mm_per_s=1e-12), "more than a day"),
+    (fiber.Eccentric(rest_sample_interval_s=1e-9), "samples, more than 1,000,000"),
+])
+def test_a_protocol_longer_than_a_day_or_sampled_too_often_is_refused_before_any_work(protocol, message):
+    t0 = time.perf_counter()
+    with pytest.raises(fiber.ParameterError, match=f"protocol {protocol.kind} .*{message}"):
+        fiber.simulate(protocol, TINY, "wt", seed=1)
+    assert time.perf_counter() - t0 < 5.0  # the sample times were never made
+
+
 @pytest.mark.parametrize("overrides, field, constant", [
     ({"passive_viscosity_kPa_s": 1e308, "mesh_depth_um": 1e3}, "passive_viscosity_kPa_s",
      "c_myofibril_nNs_per_um"),
