@@ -8,6 +8,7 @@ a failed write end ``fiber run`` with one line and nothing written.
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -92,7 +93,7 @@ def test_every_hard_limit_admits_the_plausible_range():
 ])
 def test_a_protocol_longer_than_a_day_or_sampled_too_often_is_refused_before_any_work(protocol, message):
     t0 = time.perf_counter()
-    with pytest.raises(fiber.ParameterError, match=f"protocol {protocol.kind} .*{message}"):
+    with pytest.raises(fiber.ParameterError, match=f"protocol {protocol.kind} .*{re.escape(message)}"):
         fiber.simulate(protocol, TINY, "wt", seed=1)
     assert time.perf_counter() - t0 < 5.0  # the sample times were never made
 
