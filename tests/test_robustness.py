@@ -89,7 +89,7 @@ def test_every_hard_limit_admits_the_plausible_range():
 @pytest.mark.parametrize("protocol, message", [
     (fiber.FixedEnd(sample_interval_s=1e-12), "asks for 2.5e+12 samples"),
     (fiber.PassiveStretch(grip_speed_mm_per_s=1e-12), "more than a day"),
-    (fiber.Eccentric(rest_sample_interval_s=1e-9), "samples, more than 1,000,000"),
+    (fiber.Eccentric(rest_sample_interval_s=1e-9), "samples, more than 50,000"),
 ])
 def test_a_protocol_longer_than_a_day_or_sampled_too_often_is_refused_before_any_work(protocol, message):
     t0 = time.perf_counter()
@@ -187,7 +187,7 @@ FIXED_MESH = {"n_myofibrils", "n_sarcomeres"}  # the fiber stays tiny: the value
 PROTOCOLS = {cls: cls(activation_duration_s=0.02) if cls is fiber.FixedEnd else
              cls(n_contractions=1, rest_s=0.1) if cls is fiber.Eccentric else cls()
              for cls in (fiber.PassiveStretch, fiber.FixedEnd, fiber.Eccentric)}
-WALL_BOUND_S = 60.0  # a run of a 2 x 6 fiber takes well under a second with plausible values
+WALL_BOUND_S = 120.0  # a 2 x 6 run takes under a second with plausible values, 50,000 samples ~25 s
 
 
 def _numeric_fields(model) -> list[str]:

@@ -202,7 +202,7 @@ def _eccentric_phases(protocol: Eccentric, n_sarcomeres: int) -> list[Phase]:
 # Beyond these a protocol describes no experiment (an isolated fiber lives hours, not days) or
 # asks for more samples than any figure reads; refused before any work (model reference P-4).
 MAX_DURATION_S = 86_400.0
-MAX_SAMPLES = 1_000_000
+MAX_SAMPLES = 50_000  # 20 x the most any study asks for (10 eccentric contractions: ~2,500)
 _TIMING_FIELDS = {
     "passive": "grip_speed_mm_per_s, stretch_sample_strain",
     "fixed-end": "grip_speed_mm_per_s, stretch_sample_strain, activation_duration_s, "
@@ -213,7 +213,7 @@ _TIMING_FIELDS = {
 
 
 def _check_size(protocol, n_sarcomeres: int, sl_from: float) -> None:
-    """Refuse a protocol longer than a day or sampled more than a million times, before its
+    """Refuse a protocol longer than a day or sampled more than MAX_SAMPLES times, before its
     sample times are made (a 1e-12 s interval would ask for 1e12 of them)."""
     speed = protocol.grip_speed_mm_per_s * 1e3
     sl_to = protocol.sl_end_um if isinstance(protocol, PassiveStretch) else protocol.sl_activation_um
@@ -245,8 +245,8 @@ def phases(protocol: PassiveStretch | FixedEnd | Eccentric, n_sarcomeres: int,
 
     Targets are mean SLs; the grip travel is N x (target - initial mean SL), which neglects
     tendon strain (< 0.1 % of the fiber length for these loads). Raises
-    :class:`~fiber.ParameterError` for a protocol longer than a day or sampled more than a
-    million times.
+    :class:`~fiber.ParameterError` for a protocol longer than a day or sampled more than
+    :data:`MAX_SAMPLES` times.
     """
     _check_size(protocol, n_sarcomeres, mean_sl0_um)
     if isinstance(protocol, PassiveStretch):
