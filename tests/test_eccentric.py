@@ -11,10 +11,11 @@ from invariants import assert_force_balance
 
 import fiber
 from fiber.mesh import build
-from fiber.model.protocols import Eccentric, phases
+from fiber.model.protocols import Eccentric, Phase, phases
 from fiber.numerics.kernels import activation, drive
 from fiber.numerics.solvers import PartitionedIntegrator, make_integrator
 from fiber.run import observables as obs
+from fiber.run.contractions import ContractionLog
 
 TINY = dict(n_contractions=3, isometric_s=0.1, relax_s=0.1, hold_s=0.05)  # default 4 s rests
 
@@ -244,3 +245,82 @@ def test_cli_runs_eccentric_and_names_a_bad_field(tmp_path):
     assert bad.returncode == 2
     assert "strain" in bad.stderr and "Traceback" not in bad.stderr
     assert not (tmp_path / "b.parquet").exists()
+
+
+# ------------------------------------------------------------------ the damage law by hand
+def _state_with_sarcomeres(mesh, sl_um):
+    """A state of ``mesh`` whose myofibril sarcomeres have the lengths ``sl_um`` (R, N) [um];
+    every row (ECM rows too) starts at x = 0."""
+    g = np.zeros((mesh.nrow, mesh.n_elem + 1))
+    g[obs.myofibril_rows(mesh), 1:] = np.cumsum(sl_um, axis=1)
+    return g.T.ravel()  # the flat state: Z-disk column by column (obs.grid)
+
+
+class _CapacitySink:
+    """Stands in for the integrator: keeps what the damage law hands it."""
+
+    def __init__(self):
+        self.capacity = None
+
+    def set_capacity(self, capacity):
+        self.capacity = capacity.copy()
+
+
+@pytest.mark.parametrize("damage", [0.2, 0.3, 0.9, 1.0])
+def test_damage_law_keeps_one_minus_the_fraction_per_overstretched_contraction(damage):
+    """Three contractions on a 3 x 4 fiber whose sarcomere lengths are set by hand: a sarcomere
+    past damage_sl_um in k of them keeps (1 - damage)^k of its active capacity (M-22)."""
+    params = fiber.Params(n_myofibrils=3, n_sarcomeres=4)
+    protocol = Eccentric(n_contractions=3, damage_fraction=damage, damage_sl_um=3.5)
+    short = np.full((3, 4), 2.5)
+    # myofibril 1, sarcomere 2 overstretched in every contraction (4.2 um, beyond overlap);
+    # myofibril 3, sarcomere 4 in the second only (3.7 um: past damage_sl_um, within overlap);
+    # myofibril 2, sarcomere 1 reaches exactly 3.5 um (not past it)
+    popped = {1: [(0, 1, 4.2)], 2: [(0, 1, 4.2), (2, 3, 3.7)], 3: [(0, 1, 4.2)]}
+    mesh = _start(params, 1.0)[0]
+    log, solver = ContractionLog(protocol, mesh, params), _CapacitySink()
+    for k in (1, 2, 3):
+        sl = short.copy()
+        sl[1, 0] = 3.5
+        for r, j, length in popped[k]:
+            sl[r, j] = length
+        phase = Phase("isometric", 0.1, (0.0, 0.0), "start", np.array([0.1]), contraction=k)
+        log.begin_phase(phase, solver)
+        for s in (short, sl):  # the longest SL of the contraction counts, not the last
+            row = log.observe(_state_with_sarcomeres(mesh, s))
+            log.sample(phase, dict(row, stress_kPa=100.0, mean_stagger_um=0.0))
+    log.finish(solver)
+    keep = 1.0 - damage
+    expected = np.ones((3, 4))
+    expected[0, 1] = keep ** 3
+    expected[2, 3] = keep
+    np.testing.assert_allclose(log.capacity.reshape(3, 4), expected, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(solver.capacity, expected.ravel(), rtol=0, atol=1e-15)
+    table = log.table()
+    np.testing.assert_allclose(table.overstretched_fraction, [1 / 12, 2 / 12, 1 / 12])
+    np.testing.assert_allclose(table.capacity_after,
+                               [(11 + keep) / 12, (10 + keep ** 2 + keep) / 12, (10 + keep ** 3 + keep) / 12])
+    np.testing.assert_allclose(table.capacity_before.iloc[1:], table.capacity_after.iloc[:-1])
+    assert log.summary()["capacity_lost"] == pytest.approx(1.0 - (10 + keep ** 3 + keep) / 12)
+
+
+def test_damage_law_at_a_fraction_other_than_a_half_in_a_run(params):
+    """A real run at damage 0.2: the first contraction takes 0.2 of the capacity of the share it
+    overstretched, every later one that overstretches takes more, and each sarcomere is left
+    with 0.8 to the power of the contractions it was overstretched in."""
+    on = fiber.simulate(Eccentric(**TINY, strain=0.2, damage_fraction=0.2), params, fiber.Desmin(), seed=3)
+    c = on.contractions
+    assert (c.overstretched_fraction > 0).all()
+    assert c.capacity_after.iloc[0] == pytest.approx(1.0 - 0.2 * c.overstretched_fraction.iloc[0])
+    assert (np.diff(c.capacity_after) < 0).all()  # capacity left keeps being taken
+    cap = on.sarcomeres.capacity_final.to_numpy()
+    powers = np.log(cap) / np.log(0.8)
+    np.testing.assert_allclose(powers, np.round(powers), atol=1e-9)
+    assert set(np.round(powers).astype(int)) <= {0, 1, 2, 3} and powers.max() >= 1
+    assert cap.mean() == pytest.approx(c.capacity_after.iloc[-1])
+    # all capacity gone where it popped: those sarcomeres develop nothing after the first
+    dead = fiber.simulate(Eccentric(**TINY, strain=0.2, damage_fraction=1.0), params, fiber.Desmin(), seed=3)
+    d = dead.contractions
+    assert set(dead.sarcomeres.capacity_final) == {0.0, 1.0}
+    assert d.capacity_after.iloc[0] == pytest.approx(1.0 - d.overstretched_fraction.iloc[0])
+    assert d.isometric_stress_kPa.iloc[1] < 0.5 * d.isometric_stress_kPa.iloc[0]
