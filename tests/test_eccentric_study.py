@@ -140,3 +140,46 @@ def test_eccentric_smoke_workflow(tmp_path):
     report.write_text(report.read_text() + "\n# edited\n")
     rules = {r for r, _ in _dry_jobs(repo, "config/eccentric_smoke.yaml")}
     assert rules and not any(r.startswith("eccentric_simulate") for r in rules)
+
+
+def _cases(per_case: dict[tuple[float, float], dict]) -> pd.DataFrame:
+    """Synthetic runs with a different decline (and ECM-link load) in each strain x speed case:
+    {(strain, speed): dict(decline=..., load=...)} as for :func:`_runs`."""
+    return pd.concat([_runs(c["decline"], c.get("load"), cases=(case,)) for case, c in per_case.items()],
+                     ignore_index=True)
+
+
+@pytest.mark.parametrize("lower_in", [(0.1, 1.0), (0.2, 1.0)])
+def test_e1_is_mixed_when_the_null_is_lower_in_one_case_of_two(lower_in):
+    """Null lower in one strain case, not in the other, in either order: mixed, one case of two."""
+    lower = {"wt": _noisy(0.5), "null": _noisy(0.2), "0.1-ecm": _noisy(0.3)}
+    alike = {"wt": _noisy(0.5), "null": _noisy(0.5), "0.1-ecm": _noisy(0.5)}
+    runs = _cases({case: dict(decline=lower if case == lower_in else alike)
+                   for case in ((0.1, 1.0), (0.2, 1.0))})
+    v = ea.verdicts(runs, ea.wt_null_tests(runs), _study([0.1]))
+    e1 = v[(v.finding == "E-1") & (v.reading == "popping")].iloc[0]
+    assert (e1.cases, e1.cases_null_less, e1.cases_null_more) == (2, 1, 0)
+    assert e1.verdict == "mixed", e1.to_dict()
+    # the values shown are those of the protocol's own case (strain 0.1, 1 L/s)
+    assert e1.null == pytest.approx(0.2 if lower_in == (0.1, 1.0) else 0.5)
+
+
+def test_costamere_reading_judges_the_ecm_link_load_not_the_force_decline():
+    """The null more injured by force lost (popping: not supported) while it carries no ECM-link
+    load (costamere: supported), and the load rising with content and saturating while the
+    decline falls: each reading's verdicts and numbers come from its own outcome (M-22)."""
+    curve = {0.01: 3.0, 0.1: 4.5, 0.5: 5.0}  # ECM-link load [nN]: steep, then flat
+    decline = {"wt": _noisy(0.2), "null": _noisy(0.5),
+               **{f"{f:g}-ecm": _noisy(0.5 - 0.3 * f) for f in curve}}
+    load = {"wt": _noisy(5.2), "null": [0.0] * 5, **{f"{f:g}-ecm": _noisy(m) for f, m in curve.items()}}
+    runs = _cases({case: dict(decline=decline, load=load) for case in ((0.1, 1.0), (0.2, 1.0))})
+    v = ea.verdicts(runs, ea.wt_null_tests(runs), _study(list(curve)))
+    e1 = v[v.finding == "E-1"].set_index("reading")
+    assert e1.loc["popping", "verdict"] == "not supported" and e1.loc["popping", "cases_null_more"] == 2
+    assert e1.loc["costamere", "outcome"] == "ecm_link_load_first_nN"
+    assert e1.loc["costamere", "verdict"] == "supported" and e1.loc["costamere", "cases_null_less"] == 2
+    assert (e1.loc["costamere", "wt"], e1.loc["costamere", "null"]) == (pytest.approx(5.2), 0.0)
+    e2 = v[(v.finding == "E-2") & (v.placement == "ecm")].set_index("reading")
+    assert e2.loc["popping", "verdict"] == "not supported"
+    assert e2.loc["costamere", "verdict"] == "supported", e2.loc["costamere"].to_dict()
+    assert e2.loc["costamere", "wt"] == pytest.approx(5.2) and e2.loc["costamere", "null"] == 0.0
