@@ -251,3 +251,23 @@ def test_parameter_table_flags_values_outside_their_plausible_range(tables):
     text = validation.to_markdown(report, params=fiber.Params(ecm_model="exponential", ecm_sl_max_um=5.0))
     assert "## Parameter set" in text and "NO: outside the plausible range" in text
     assert "outside" not in validation.to_markdown(report, params=fiber.Params())
+
+
+@pytest.mark.parametrize("null_kPa, verdict", [
+    (60.0, "fail"),   # a 40 % deficit: twice the paper's, above the tolerance
+    (68.0, "fail"),   # 32 %
+    (72.0, "pass"),   # 28 %: inside 10-30 %
+    (88.0, "pass"),   # 12 %
+    (92.0, "fail"),   # 8 %: below it
+])
+def test_finding_1_holds_the_deficit_between_10_and_30_percent(null_kPa, verdict):
+    """Finding 1 (~20 %, tolerance 10-30 %) under both force definitions: a deficit outside
+    the band on either side fails, one inside passes; the other findings are unmoved."""
+    tables = _known_tables()
+    tables["fixed_end_stress"] = _stress(null=null_kPa)
+    report = validation.findings(tables).set_index("id")
+    for force in ("myofibril", "total"):
+        row = report.loc[f"1 [{force} force]"]
+        assert row["verdict"] == verdict, (force, row["model"])
+        assert row["model"].startswith(f"{100 * (1 - null_kPa / WT_KPA):.0f}")
+    assert (report.drop([f"1 [{f} force]" for f in ("myofibril", "total")])["verdict"] == "pass").all()
