@@ -1,5 +1,7 @@
 """Node positions in the run file, and the animation drawn from them."""
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -138,3 +140,80 @@ def test_cli_run_positions_then_animate(tmp_path, capsys):
                      "--zoom-ends", "3", "--fps", "4"]) == 0
     with Image.open(tmp_path / "a.gif") as gif:
         assert gif.n_frames == fiber.read_result(run).positions.t_s.nunique()
+
+
+@pytest.fixture
+def drawn_panels(monkeypatch):
+    """Animations drawn but not encoded (an empty file is written in their place): returns a
+    function giving, per animation drawn so far, its figure size [in] and the position-axis
+    limits [um] of its panels as {panel row: [limits of each run's panel]}."""
+    figures = []
+
+    class Recording(animation.mpl_animation.FuncAnimation):
+        def __init__(self, fig, *args, **kwargs):
+            figures.append(fig)
+            super().__init__(fig, *args, **kwargs)
+
+        def save(self, filename, *args, **kwargs):  # the frames are not what is tested here
+            Path(filename).write_bytes(b"")
+
+    monkeypatch.setattr(animation.mpl_animation, "FuncAnimation", Recording)
+
+    def drawn():
+        out = []
+        for fig in figures:
+            rows: dict[int, list] = {}
+            for ax in fig.axes:
+                spec = ax.get_subplotspec()
+                if spec is not None and ax.get_label() != "<colorbar>":
+                    rows.setdefault(spec.rowspan.start, []).append(ax.get_xlim())
+            out.append((tuple(fig.get_size_inches()), rows))
+        return out
+
+    return drawn
+
+
+def _zdisk_range(results, zdisks):
+    """(lowest, highest) position [um] of these Z-disks over every row, frame and run."""
+    x = pd.concat([r.positions[r.positions.zdisk.isin(zdisks)].x_um for r in results])
+    return float(x.min()), float(x.max())
+
+
+def _assert_ends_shown(limits, results, n, margin=3):
+    """Two panel rows: the first n sarcomeres of every row above, the last n below, each
+    window holding its n sarcomeres at every frame and not the Z-disk ``margin`` further in
+    at any (the windows span all frames, and the stretch moves every Z-disk)."""
+    n_z = PLANAR.n_sarcomeres
+    assert sorted(limits) == [0, 1] and all(len(v) == len(results) for v in limits.values())
+    (lo, hi), (lo_last, hi_last) = limits[0][0], limits[1][0]
+    first, last = _zdisk_range(results, range(n + 1)), _zdisk_range(results, range(n_z - n, n_z + 1))
+    assert lo < first[0] and first[1] < hi < _zdisk_range(results, [n + margin])[0]
+    assert _zdisk_range(results, [n_z - n - margin])[1] < lo_last < last[0] and last[1] < hi_last
+    assert all(w == limits[0][0] for w in limits[0]) and all(w == limits[1][0] for w in limits[1])
+
+
+@pytest.mark.filterwarnings("ignore:Animation was deleted without rendering")  # not encoded
+def test_animate_shows_the_window_asked_for(planar_runs, tmp_path, drawn_panels):
+    """Default: one row of panels holding the whole fiber; xlim_um: exactly that range;
+    zoom_ends = n: the first and the last n sarcomeres, one above the other."""
+    for name, options in (("all", {}), ("x", {"xlim_um": (5.0, 15.0)}), ("ends", {"zoom_ends": 4})):
+        assert animation.animate(planar_runs, tmp_path / f"{name}.gif", **options).exists()
+    (size, whole), (_, xlim), (zoomed_size, ends) = drawn_panels()
+    fiber_range = _zdisk_range(planar_runs, range(PLANAR.n_sarcomeres + 1))
+    assert list(whole) == [0] and len(whole[0]) == 2
+    assert all(lo < fiber_range[0] and fiber_range[1] < hi for lo, hi in whole[0])
+    assert xlim == {0: [(5.0, 15.0), (5.0, 15.0)]}
+    _assert_ends_shown(ends, planar_runs, 4)
+    assert zoomed_size[1] > 1.5 * size[1]  # two rows of panels, each as tall as the one
+
+
+@pytest.mark.filterwarnings("ignore:Animation was deleted without rendering")  # not encoded
+def test_cli_animate_passes_zoom_ends_and_xlim(planar_runs, tmp_path, drawn_panels):
+    paths = [str(r.to_parquet(tmp_path / f"{k}.parquet")) for k, r in enumerate(planar_runs)]
+    for name, options in (("x", ["--xlim", "2", "30"]), ("e", ["--zoom-ends", "3"]),
+                          ("d", ["--zoom-ends"])):
+        assert cli.main(["animate", *paths, "--out", str(tmp_path / f"{name}.gif"), *options]) == 0
+    (_, xlim), (_, ends), (_, default_ends) = drawn_panels()
+    assert xlim == {0: [(2.0, 30.0), (2.0, 30.0)]}
+    _assert_ends_shown(ends, planar_runs, 3)
+    _assert_ends_shown(default_ends, planar_runs, 10)  # --zoom-ends alone: 10 sarcomeres
