@@ -1,9 +1,11 @@
 """The ``fiber`` command line: run, summary, params; bad input and failures."""
 
 import json
+import os
 import re
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -80,9 +82,17 @@ def test_cli_params_lists_units(capsys):
     assert "[kPa]" in table["max_contractile_stress_kPa"]["description"]
 
 
+# the `fiber` command pip installed beside this interpreter (project.scripts in pyproject.toml)
+FIBER = Path(sys.executable).parent / "fiber"
+
+
 def test_console_script_installed():
-    proc = subprocess.run([sys.executable, "-m", "fiber.cli", "--version"], capture_output=True, text=True)
-    assert proc.returncode == 0 and "fiber" in proc.stdout
+    proc = subprocess.run([str(FIBER), "--version"], capture_output=True, text=True)
+    assert proc.returncode == 0 and proc.stdout.strip() == f"fiber {fiber.__version__}"
+    # the exit status is main's: a bad parameter is 2, named on stderr
+    bad = subprocess.run([str(FIBER), "run", "passive", "--param", "bogus=1", "--out", "x.parquet"],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "bogus" in bad.stderr and "Traceback" not in bad.stderr
 
 
 def test_progress_callback_reaches_one():
@@ -139,7 +149,22 @@ def test_cli_params_shows_plausible_ranges(capsys):
     assert table["n_sarcomeres"]["plausible"] is None  # mesh sizes have no plausible range
 
 
-def test_cli_survives_a_closed_pipe():
-    proc = subprocess.run(f"{sys.executable} -m fiber.cli params | head -1", shell=True,
-                          capture_output=True, text=True)
-    assert proc.stdout.startswith("parameter") and "Broken pipe" not in proc.stderr
+@pytest.mark.parametrize("buffered", [True, False])
+@pytest.mark.parametrize("launcher", ["installed", "module"])
+def test_cli_survives_a_closed_pipe(launcher, buffered):
+    """`fiber params | head -1`, when head has left before fiber writes: no error, status 0,
+    from the installed command and from `python -m fiber.cli`. The reader's end is closed
+    before fiber starts (no race on the pipe buffer), and stdout is block-buffered as in a
+    user's shell (this suite may run with PYTHONUNBUFFERED set)."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    if not buffered:
+        env["PYTHONUNBUFFERED"] = "1"
+    command = [str(FIBER)] if launcher == "installed" else [sys.executable, "-m", "fiber.cli"]
+    read, write = os.pipe()
+    os.close(read)
+    try:
+        proc = subprocess.run([*command, "params"], stdout=write, stderr=subprocess.PIPE,
+                              text=True, env=env)
+    finally:
+        os.close(write)
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr

@@ -160,17 +160,24 @@ def _params(args) -> int:
     return 0
 
 
+def _command(args) -> int:
+    if args.command == "run":
+        return _run(args)
+    if args.command == "summary":
+        print(json.dumps(_summary(read_metadata(args.path)["summary"])))
+        return 0
+    if args.command == "animate":
+        return _animate(args)
+    return _params(args)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
-        if args.command == "run":
-            return _run(args)
-        if args.command == "summary":
-            print(json.dumps(_summary(read_metadata(args.path)["summary"])))
-            return 0
-        if args.command == "animate":
-            return _animate(args)
-        return _params(args)
+        code = _command(args)
+        # a reader that has left shows here, where it is handled, not in the flush at exit
+        sys.stdout.flush()
+        return code
     except ParameterError as exc:
         print(f"fiber: error: {exc}", file=sys.stderr)
         return 2
