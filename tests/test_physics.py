@@ -10,6 +10,7 @@ import fiber
 from fiber.mesh import build
 from fiber.numerics.solvers import make_integrator
 from fiber.run import observables as obs
+from fiber.run.contractions import ContractionLog
 
 
 def _start(params, desmin=1.0, seed=0, mean_sl=2.2):
@@ -152,3 +153,101 @@ def test_probe_reads_what_the_observables_read_bit_for_bit(geometry):
     for myofibril in range(1, params.n_myofibrils + 1):
         assert np.array_equal(probe.sarcomere_lengths_of(x, myofibril),
                               obs.sarcomere_lengths(x, mesh)[myofibril - 1])
+
+
+# ------------------------------------------------------------------ observables by hand
+def _aligned(geometry, n_myofibrils, sl_um=2.5):
+    """A 4-sarcomere wild-type mesh, its lattice and its Z-disk grid (rows, 5) with every row's
+    Z-disk j at j x ``sl_um`` [um]: no stagger, no link force."""
+    params = fiber.Params(geometry=geometry, n_myofibrils=n_myofibrils, n_sarcomeres=4)
+    lattice = fiber.mesh.lattice_of(params)
+    mesh, _, _ = fiber.mesh.build_fiber(params, fiber.Desmin(), 0, 2.2, lattice)
+    return params, mesh, lattice, np.tile(np.arange(5) * sl_um, (mesh.nrow, 1))
+
+
+def _flat(g):
+    return g.T.ravel()  # the state vector: Z-disk column by column, every row in each
+
+
+def _row_of(mesh, myofibril):
+    return int(np.flatnonzero(mesh.ce_row == myofibril - 1)[0])
+
+
+def test_sarcomere_lengths_and_mean_sl_by_hand():
+    _, mesh, lattice, g = _aligned("planar", 3)
+    g[_row_of(mesh, 1)] = np.cumsum([0.0, 2.0, 2.5, 3.0, 2.6])
+    g[_row_of(mesh, 3)] = 1.0 + np.cumsum([0.0, 2.4, 2.4, 2.4, 3.2])  # offset: lengths only
+    g[0] = np.cumsum([0.0, 9.0, 1.0, 1.0, 1.0])  # an ECM row: no sarcomeres
+    x = _flat(g)
+    expected = [[2.0, 2.5, 3.0, 2.6], [2.5] * 4, [2.4, 2.4, 2.4, 3.2]]
+    np.testing.assert_allclose(obs.sarcomere_lengths(x, mesh), expected, atol=1e-12)
+    probe = obs.Probe(mesh, lattice.neighbours)
+    for myofibril in (1, 2, 3):
+        np.testing.assert_allclose(probe.sarcomere_lengths_of(x, myofibril), expected[myofibril - 1],
+                                   atol=1e-12)
+    assert obs.mean_sl(x, mesh) == pytest.approx(30.5 / 12) == probe.mean_sl(x)
+
+
+def test_stagger_by_hand_on_a_planar_sheet():
+    """|x_b - x_a| over laterally adjacent myofibril Z-disks, averaged per Z-disk column
+    (Simulations); the ECM rows carry no Z-disks (docs/model.md M-14)."""
+    _, mesh, lattice, g = _aligned("planar", 3)
+    assert np.array_equal(obs.stagger_per_zdisk(_flat(g), mesh, lattice.neighbours), np.zeros(5))
+    g[_row_of(mesh, 2), 2] += 0.3   # the middle myofibril: both of its pairs
+    g[_row_of(mesh, 1), 3] -= 0.1   # an outer one: one pair of two
+    g[0, 1] += 5.0                  # an ECM row: none
+    x = _flat(g)
+    expected = [0.0, 0.0, 0.3, 0.05, 0.0]
+    np.testing.assert_allclose(obs.stagger_per_zdisk(x, mesh, lattice.neighbours), expected, atol=1e-12)
+    np.testing.assert_allclose(obs.Probe(mesh, lattice.neighbours).stagger_per_zdisk(x), expected,
+                               atol=1e-12)
+
+
+def test_stagger_by_hand_on_a_hexagonal_bundle():
+    """Seven myofibrils, a centre and a ring of six: 12 adjacent pairs, 6 of them the centre's
+    and 3 each ring myofibril's; a Z-disk moved by d staggers its column by d x pairs / 12."""
+    _, mesh, lattice, g = _aligned("hexagonal", 7)
+    myo = obs.myofibril_rows(mesh)
+    r = np.hypot(lattice.y_um, lattice.z_um)[myo]
+    centre, ring = int(myo[np.argmin(r)]), int(myo[np.argmax(r)])
+    assert len(lattice.neighbours) == 12
+    g[centre, 1] += 0.4
+    g[ring, 3] += 0.4
+    g[np.flatnonzero(mesh.ce_row < 0), 2] += 3.0  # every ECM row: none of it counts
+    x = _flat(g)
+    expected = [0.0, 0.4 * 6 / 12, 0.0, 0.4 * 3 / 12, 0.0]
+    np.testing.assert_allclose(obs.stagger_per_zdisk(x, mesh, lattice.neighbours), expected, atol=1e-12)
+    np.testing.assert_allclose(obs.Probe(mesh, lattice.neighbours).stagger_per_zdisk(x), expected,
+                               atol=1e-12)
+
+
+def test_link_forces_by_hand_from_eq1():
+    """One Z-disk of the myofibril beside an ECM row moved 0.05 um along the fiber: the two
+    desmin links at it, one to the ECM and one to the next myofibril, carry k f(0.05) (Eq 1,
+    L the myofibril spacing, k = E A / L of Table 1's filament), positive where the moved
+    end is b; every other link nothing. The eccentric log sums them the same way."""
+    params, mesh, _, g = _aligned("planar", 3)
+    row = _row_of(mesh, 1)
+    assert g.shape[0] == 5 and row == 1  # ECM row 0 beside it
+    g[row, 2] += 0.05
+    x = _flat(g)
+    L = params.myofibril_spacing_nm * 1e-3  # 0.019 um
+    k = params.desmin_modulus_MPa * 1e3 * math.pi * (params.desmin_filament_diameter_nm * 1e-3 / 2) ** 2 / L
+    f = 0.05 * (1.0 - L / math.sqrt(L ** 2 + 0.05 ** 2))  # Eq 1: 0.0322 um of the 0.05
+    assert f == pytest.approx(0.03224, abs=1e-5)
+    force = obs.link_forces(x, mesh)
+    links = mesh.links
+    touch = ((links.a == 2 * mesh.nrow + row) | (links.b == 2 * mesh.nrow + row))
+    assert touch.sum() == 2 and (force[~touch] == 0).all()
+    sign = np.where(links.b[touch] == 2 * mesh.nrow + row, 1.0, -1.0)
+    np.testing.assert_allclose(force[touch], sign * k * f, rtol=1e-12)
+    to_ecm = obs.ecm_links(mesh)
+    assert to_ecm.sum() == 2 * 3 and (to_ecm & touch).sum() == 1  # 2 interfaces x N - 1 links
+    log = ContractionLog(fiber.Eccentric(), mesh, params)
+    seen = log.observe(x)
+    assert seen["desmin_force_nN"] == pytest.approx(2 * k * f, rel=1e-12)
+    assert seen["ecm_link_force_nN"] == pytest.approx(k * f, rel=1e-12)
+    assert seen["ecm_link_force_max_nN"] == pytest.approx(k * f, rel=1e-12)
+    # moved back by the same amount: the same forces, opposite in sign
+    g[row, 2] -= 0.1
+    np.testing.assert_allclose(obs.link_forces(_flat(g), mesh), -force, rtol=1e-12)
