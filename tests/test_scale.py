@@ -170,3 +170,103 @@ def test_scale_smoke_workflow(tmp_path):
     report.write_text(report.read_text() + "\n# edited\n")
     rules = {r for r, _ in _dry_jobs(repo, "config/scale_smoke.yaml")}
     assert rules and not any(r.startswith("scale_simulate") for r in rules)
+
+
+# ------------------------------------------------------------------ the two force definitions
+
+def _two_forces(deficit: dict, atts: dict, seeds=range(1, 7)) -> pd.DataFrame:
+    """Synthetic runs whose myofibril stress and total (myofibril + ECM) stress differ, as in
+    the model (docs/model.md M-13): per fiber (geometry, R) the null deficit (%) of each,
+    ``(myofibril, total)``, and per partial condition the attenuation of each."""
+    rng = np.random.default_rng(1)
+    rows = []
+    for (geo, R), (d_myo, d_total) in deficit.items():
+        for s in seeds:
+            wt = {"myofibril": 300 + rng.normal(0, 1), "total": 600 + rng.normal(0, 1)}
+            null = {"myofibril": wt["myofibril"] * (1 - d_myo / 100) + rng.normal(0, 0.3),
+                    "total": wt["total"] * (1 - d_total / 100) + rng.normal(0, 0.3)}
+            base = dict(geometry=geo, n_myofibrils=R, n_sarcomeres=200, seed=s, wall_s=1.0,
+                        source_fingerprint="x", path="")
+            for cond, frac, stress, stagger in (("wt", 1.0, wt, 0.02), ("null", 0.0, null, 0.06)):
+                rows.append(dict(base, protocol="fixed-end", condition=cond, desmin_fraction=frac,
+                                 placement="random", stress_kPa=stress["myofibril"],
+                                 stress_myofibril_kPa=stress["myofibril"], stress_total_kPa=stress["total"],
+                                 stagger_um=stagger * (1 + 0.05 * rng.normal())))
+                rows.append(dict(base, protocol="passive", condition=cond, desmin_fraction=frac,
+                                 placement="random", stress_kPa=np.nan, stress_myofibril_kPa=np.nan,
+                                 stress_total_kPa=np.nan, stagger_um=stagger * (1 + 0.05 * rng.normal())))
+            for cond, (a_myo, a_total) in atts.get((geo, R), {}).items():
+                frac, pl = ((0.6, "nearest_ecm") if cond == sa.ECM_LINKS
+                            else (float(cond.split("-")[0]), cond.split("-")[1]))
+                myo = null["myofibril"] + a_myo * (wt["myofibril"] - null["myofibril"])
+                total = null["total"] + a_total * (wt["total"] - null["total"])
+                rows.append(dict(base, protocol="fixed-end", condition=cond, desmin_fraction=frac,
+                                 placement=pl, stress_kPa=myo, stress_myofibril_kPa=myo,
+                                 stress_total_kPa=total, stagger_um=0.03))
+    return pd.DataFrame(rows)
+
+
+def test_fiber_summary_and_attenuation_keep_the_two_forces_apart():
+    runs = _two_forces({("planar", 10): (10.0, 2.0)},
+                       {("planar", 10): {"0.1-ecm": (0.5, 0.2), sa.ECM_LINKS: (0.8, 0.3)}})
+    r = sa.fiber_summary(runs).iloc[0]
+    assert r.deficit_myofibril_pct == pytest.approx(10.0, abs=0.3)
+    assert r.deficit_total_pct == pytest.approx(2.0, abs=0.3)
+    assert r.wt_myofibril_kPa == pytest.approx(300, abs=1) and r.wt_total_kPa == pytest.approx(600, abs=1)
+    myo = sa.attenuations(runs).set_index("condition")  # the paper's force by default
+    total = sa.attenuations(runs, force="total").set_index("condition")
+    assert myo.loc["0.1-ecm", "attenuation"] == pytest.approx(0.5, abs=1e-9)
+    assert myo.loc[sa.ECM_LINKS, "attenuation"] == pytest.approx(0.8, abs=1e-9)
+    assert total.loc["0.1-ecm", "attenuation"] == pytest.approx(0.2, abs=1e-9)
+    assert total.loc[sa.ECM_LINKS, "attenuation"] == pytest.approx(0.3, abs=1e-9)
+    assert myo.loc["0.1-ecm", "mean_kPa"] < 400 < total.loc["0.1-ecm", "mean_kPa"]
+
+
+def test_verdicts_judge_the_myofibril_force():
+    """C1 and C3 (docs/model.md S-1, S-3) on the myofibril stress, the paper's: with the total
+    stress telling the opposite story (no null deficit, as in the model where the ECM takes
+    up the load; the bundle's ECM-link restoration smaller, the placements reversed), the
+    verdicts follow the myofibril one."""
+    same, swapped = (0.6, 0.1), (0.1, 0.6)
+    atts = {("planar", 10): {sa.ECM_LINKS: (0.6, 0.6), "0.1-ecm": same, "0.1-central": swapped},
+            ("hexagonal", 61): {sa.ECM_LINKS: (0.9, 0.3), "0.1-ecm": same, "0.1-central": swapped}}
+    runs = _two_forces({("planar", 10): (10.0, -1.0), ("hexagonal", 61): (20.0, -1.5)}, atts)
+    fibers = sa.fiber_summary(runs)
+    v = sa.verdicts(fibers, sa.attenuations(runs)).set_index("claim")["verdict"]
+    assert v["C1"] == "supported" and v["C3"] == "supported"
+    # judged on the total stress the same runs support neither: the data tell the two apart
+    on_total = runs.assign(stress_myofibril_kPa=runs.stress_total_kPa)
+    total = sa.verdicts(sa.fiber_summary(on_total), sa.attenuations(on_total)).set_index("claim")["verdict"]
+    assert total["C1"] != "supported" and total["C3"] != "supported"
+
+
+def test_collect_reads_both_forces_from_the_run_file(tmp_path):
+    import fiber
+
+    result = fiber.simulate(fiber.FixedEnd(activation_duration_s=0.2),
+                            fiber.Params(n_myofibrils=3, n_sarcomeres=10), fiber.Desmin(), seed=1)
+    path = result.to_parquet(tmp_path / "planar/3x10/fixed-end/wt/seed1.parquet")
+    run = sa.collect([str(path)]).iloc[0]
+    s = result.summary
+    assert s["fixed_end_stress_total_kPa"] > s["fixed_end_stress_myofibril_kPa"] > 0
+    assert run.stress_myofibril_kPa == s["fixed_end_stress_myofibril_kPa"]
+    assert run.stress_total_kPa == s["fixed_end_stress_total_kPa"]
+    assert run.stress_kPa == s["fixed_end_stress_kPa"]
+    assert (run.condition, run.seed, run.protocol, run.n_myofibrils) == ("wt", 1, "fixed-end", 3)
+
+
+def test_analyse_tables_are_of_the_myofibril_force(monkeypatch):
+    """The study's tables (analyse) attenuate and judge the myofibril stress, and its fiber
+    table keeps both deficits; the runs are synthetic (collect stands in for the files)."""
+    atts = {("planar", 4): {"0.1-ecm": (0.5, 0.2), sa.ECM_LINKS: (0.6, 0.4)},
+            ("hexagonal", 7): {"0.1-ecm": (0.7, 0.1), sa.ECM_LINKS: (0.9, 0.2)}}
+    runs = _two_forces({("planar", 4): (10.0, 1.0), ("hexagonal", 7): (15.0, 2.0)}, atts)
+    monkeypatch.setattr(sa, "collect", lambda paths: runs)
+    tables = sa.analyse(ScaleStudy(_config()))
+    got = tables["scale_attenuation"].set_index(["geometry", "condition"]).attenuation
+    for (geo, _), by_condition in atts.items():
+        for cond, (a_myo, _) in by_condition.items():
+            assert got[(geo, cond)] == pytest.approx(a_myo, abs=1e-9), (geo, cond)
+    fibers = tables["scale_fibers"].set_index("geometry")
+    assert fibers.deficit_myofibril_pct.to_dict() == pytest.approx({"planar": 10.0, "hexagonal": 15.0}, abs=0.3)
+    assert fibers.deficit_total_pct.to_dict() == pytest.approx({"planar": 1.0, "hexagonal": 2.0}, abs=0.3)
