@@ -1,5 +1,7 @@
 """Node positions in the run file, and the animation drawn from them."""
 
+import gc
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -170,7 +172,11 @@ def drawn_panels(monkeypatch):
             out.append((tuple(fig.get_size_inches()), rows))
         return out
 
-    return drawn
+    yield drawn
+    figures.clear()
+    with warnings.catch_warnings():  # collected here, not in a later test: never rendered
+        warnings.simplefilter("ignore", UserWarning)
+        gc.collect()
 
 
 def _zdisk_range(results, zdisks):
