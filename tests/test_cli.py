@@ -1,5 +1,6 @@
 """The ``fiber`` command line: run, summary, params; bad input and failures."""
 
+import argparse
 import json
 import re
 import subprocess
@@ -143,3 +144,43 @@ def test_cli_survives_a_closed_pipe():
     proc = subprocess.run(f"{sys.executable} -m fiber.cli params | head -1", shell=True,
                           capture_output=True, text=True)
     assert proc.stdout.startswith("parameter") and "Broken pipe" not in proc.stderr
+
+
+def _options(parser):
+    """(command, action) for every option of the parser and its subcommands."""
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                yield from ((name, a) for a in sub._actions)
+        else:
+            yield "fiber", action
+
+
+def test_every_cli_option_says_what_it_does_and_its_default():
+    from fiber.cli import _parser
+
+    for command, action in _options(_parser()):
+        if isinstance(action, argparse._SubParsersAction | argparse._HelpAction | argparse._VersionAction):
+            continue
+        assert action.help, f"{command} {action.dest}: no help text"
+        if action.option_strings:  # an option, not a positional argument
+            assert "default" in action.help or action.required, (
+                f"{command} {action.option_strings[0]}: help text names no default")
+
+
+def test_help_shows_the_protocols_and_does_not_call_the_model_2d(capsys):
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    text = capsys.readouterr().out
+    assert all(f"  {name} " in text for name in ("passive", "fixed-end", "eccentric"))
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    assert "2D" not in capsys.readouterr().out
+
+
+def test_version_is_the_distributions():
+    from importlib.metadata import version
+
+    proc = subprocess.run([sys.executable, "-m", "fiber.cli", "--version"], capture_output=True,
+                          text=True)
+    assert proc.stdout.strip() == f"fiber {fiber.__version__}" == f"fiber {version('desmin-fiber')}"

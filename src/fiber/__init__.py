@@ -19,7 +19,7 @@ _EXPORTS = {
     "Desmin": "model.desmin", "ParameterError": "errors", "SimulationError": "errors",
     "Params": "model.params", "Eccentric": "model.protocols", "FixedEnd": "model.protocols",
     "PassiveStretch": "model.protocols", "Result": "run.result", "read_metadata": "run.result",
-    "read_result": "run.result", "__version__": "run.simulation", "simulate": "run.simulation",
+    "read_result": "run.result", "__version__": "_version", "simulate": "run.simulation",
 }
 __all__ = sorted(_EXPORTS)
 

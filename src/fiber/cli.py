@@ -8,13 +8,14 @@ import os
 import sys
 import warnings
 
+from fiber._version import __version__
 from fiber.errors import ParameterError, SimulationError
 from fiber.model.desmin import Desmin
 from fiber.model.params import Params, units
 from fiber.model.plausibility import PlausibilityWarning, parameter_warnings, plausible_range
 from fiber.model.protocols import Eccentric, FixedEnd, PassiveStretch
 from fiber.run.result import read_metadata
-from fiber.run.simulation import __version__, simulate
+from fiber.run.simulation import simulate
 
 PROTOCOLS = {"passive": PassiveStretch, "fixed-end": FixedEnd, "eccentric": Eccentric}
 
@@ -38,35 +39,71 @@ def _assignments(pairs: list[str], what: str) -> dict[str, str]:
 SHORTHANDS = {"myofibrils": "n_myofibrils", "sarcomeres": "n_sarcomeres", "geometry": "geometry"}
 
 
+def _protocol_help() -> str:
+    """One line per protocol for `fiber run --help`, with the defaults of its class."""
+    p, f, e = PassiveStretch(), FixedEnd(), Eccentric()
+    lines = {
+        "passive": f"stretch the relaxed fiber from SL {p.sl_start_um:g} to {p.sl_end_um:g} um "
+                   f"at {p.grip_speed_mm_per_s:g} mm/s (Fig 4)",
+        "fixed-end": f"stretch to SL {f.sl_activation_um:g} um, hold the grips and activate for "
+                     f"{f.activation_duration_s:g} s (Figs 5-7)",
+        "eccentric": f"{e.n_contractions} lengthening contractions, {100 * e.strain:g} % at "
+                     f"{e.speed_L_per_s:g} L/s from SL {e.sl_activation_um:g} um (docs M-20)",
+    }
+    return "protocols (defaults; change them with --protocol-param):\n" + "\n".join(
+        f"  {name:<10} {text}" for name, text in lines.items())
+
+
 def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="fiber", description=(
-        "2D finite-element muscle-fiber model of Meyer et al. (2010), Biophys J 98:258."))
-    ap.add_argument("--version", action="version", version=f"fiber {__version__}")
+        "Finite-element muscle-fiber model of Meyer et al. (2010), Biophys J 98:258: Hill-type "
+        "sarcomeres in series and in parallel, coupled laterally by desmin, as the paper's "
+        "planar sheet or a 3D hexagonal bundle."))
+    ap.add_argument("--version", action="version", version=f"fiber {__version__}",
+                    help="print the package version and exit")
     sub = ap.add_subparsers(dest="command", required=True)
 
-    run = sub.add_parser("run", help="simulate one protocol and write a Parquet result")
-    run.add_argument("protocol", choices=sorted(PROTOCOLS))
-    run.add_argument("--out", required=True, help="result file (.parquet)")
-    run.add_argument("--myofibrils", type=int, help="myofibrils in parallel (default 10)")
-    run.add_argument("--sarcomeres", type=int, help="sarcomeres in series (default 200)")
+    run = sub.add_parser(
+        "run", help="simulate one protocol and write a Parquet result",
+        description="Simulate one protocol and write a Parquet result; print its summary as JSON.",
+        epilog=_protocol_help(),
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    run.add_argument("protocol", choices=sorted(PROTOCOLS),
+                     help="passive | fixed-end | eccentric (described below)")
+    run.add_argument("--out", required=True, help="result file (.parquet); required")
+    run.add_argument("--myofibrils", type=int,
+                     help="myofibrils in parallel (default 10, or n_myofibrils of --param)")
+    run.add_argument("--sarcomeres", type=int,
+                     help="sarcomeres in series (default 200, or n_sarcomeres of --param)")
     run.add_argument("--geometry", help="planar (the paper's sheet, default) | hexagonal (3D bundle)")
-    run.add_argument("--desmin", default="wt", help="wt | null | fraction of links in [0, 1]")
-    run.add_argument("--placement", default="random", help="random | ecm | central | nearest_ecm")
-    run.add_argument("--seed", type=int, default=0)
+    run.add_argument("--desmin", default="wt",
+                     help="wt (every link) | null (none) | a fraction of the links in [0, 1] "
+                     "(default wt)")
+    run.add_argument("--placement", default="random",
+                     help="where a fraction of desmin goes: random | ecm | central | nearest_ecm "
+                     "(default random; docs M-11, M-18)")
+    run.add_argument("--seed", type=int, default=0,
+                     help="seed of everything random: lambda variation and link placement "
+                     "(default 0)")
     run.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
-                     help="override a model parameter (see `fiber params`); repeatable")
+                     help="override a model parameter (see `fiber params`); repeatable "
+                     "(default: none)")
     run.add_argument("--protocol-param", action="append", default=[], metavar="NAME=VALUE",
-                     help="override a protocol field, e.g. sl_activation_um=2.6; repeatable")
-    run.add_argument("--integrator", default="default", help="default | paper")
+                     help="override a protocol field, e.g. sl_activation_um=2.6; repeatable "
+                     "(default: none)")
+    run.add_argument("--integrator", default="default",
+                     help="default (adaptive BDF2) | paper (the paper's velocity-then-position "
+                     "scheme at 0.01 ms) (default default)")
     run.add_argument("--linear-solver", help="default integrator's linear solve: auto (by size, "
                      "default) | banded | pcg | mg")
-    run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.add_argument("--no-progress", action="store_true",
+                     help="no progress bar (default: a bar when stderr is a terminal)")
     run.add_argument("--positions", action="store_true",
                      help="also store every node's position at the stagger samples "
-                     "(for `fiber animate`)")
+                     "(for `fiber animate`; default off)")
 
     summ = sub.add_parser("summary", help="print a result's summary as one JSON object")
-    summ.add_argument("path")
+    summ.add_argument("path", help="a result file written by `fiber run`")
 
     anim = sub.add_parser("animate",
                           help="animate the Z-disks of runs written with `fiber run --positions`")
@@ -83,10 +120,10 @@ def _parser() -> argparse.ArgumentParser:
     anim.add_argument("--rows", default="axis", choices=["axis", "all"],
                       help="hexagonal bundle: its slice through the axis (default) or every "
                       "row, ordered by y")
-    anim.add_argument("--dpi", type=int, default=100)
+    anim.add_argument("--dpi", type=int, default=100, help="resolution (default 100)")
 
     par = sub.add_parser("params", help="print the default parameter set with units")
-    par.add_argument("--json", action="store_true", help="JSON instead of a table")
+    par.add_argument("--json", action="store_true", help="JSON instead of a table (default off)")
     return ap
 
 

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from importlib.metadata import PackageNotFoundError, version
 
 import numpy as np
 import pandas as pd
 
+from fiber._version import __version__
 from fiber.mesh import build_fiber, lattice_of
 from fiber.model import plausibility
 from fiber.model.desmin import Desmin
@@ -21,11 +21,6 @@ from fiber.provenance import source_fingerprint
 from fiber.run import observables as obs
 from fiber.run.contractions import ContractionLog
 from fiber.run.result import Result
-
-try:
-    __version__ = version("fiber")
-except PackageNotFoundError:  # running from a source tree
-    __version__ = "0+unknown"
 
 ProgressFn = Callable[[float], None]
 
