@@ -1,6 +1,7 @@
 # Smoke test of the eccentric study: the same DAG on a tiny fiber with two short contractions.
 #   snakemake -j2 --configfile config/eccentric_smoke.yaml      (~1 min)
 targets: [eccentric]
+reduced: "a 3 x 20 fiber, 2 seeds and two short contractions, to check that the study runs: its verdicts test nothing"
 eccentric_study:
   enabled: true
   n_myofibrils: 3

@@ -1,6 +1,7 @@
 # Smoke test of the global sensitivity study: the same DAG on a 4 x 20 mesh, 4 factors.
 #   snakemake -j2 --configfile config/global_smoke.yaml      (~2 min)
 targets: [global_sensitivity]
+reduced: "a 4 x 20 mesh, 4 factors and a handful of points, to check that the study runs: its rankings and verdicts test nothing"
 model:
   n_myofibrils: 4
   n_sarcomeres: 20

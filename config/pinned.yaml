@@ -5,6 +5,7 @@
 # (the target first: --configfile takes every name after it)
 # Pinned: 1 [myofibril force], 4 [total force], 5a, 5c, 6a, 7a, 7b, 8, 9a-9d, 10, 11.
 integrator: default
+reduced: "3 seeds, one per Table 1 parameter, and only the runs the pinned findings read: the other findings are not run"
 model: {}
 protocols:
   passive:

@@ -2,6 +2,7 @@
 # hexagonal 7, the pair whose centres are 2 myofibrils from the ECM (planar 10 and hexagonal
 # 61 are the pair at 5). About 45 minutes on 2 cores (docs/pipeline.md).
 #   snakemake -j2 --configfile config/scale.yaml config/scale_reduced.yaml
+reduced: "3 seeds per condition instead of 10"
 scale_study:
   enabled: true
   planar: [4, 10, 20, 40]

@@ -1,6 +1,7 @@
 # Smoke test of the scale study: the same DAG on tiny fibers with a short activation.
 #   snakemake -j2 --configfile config/scale_smoke.yaml      (~1 min)
 targets: [scale, scale_large]
+reduced: "fibers of 2 to 7 myofibrils x 12 sarcomeres, 2 seeds and a 0.3 s activation, to check that the study runs: its verdicts test nothing"
 protocols:
   fixed_end:
     activation_duration_s: 0.3

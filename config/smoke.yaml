@@ -1,6 +1,7 @@
 # Smoke test: the same DAG as config/config.yaml on a tiny mesh with short activations.
 #   snakemake -j2 --configfile config/smoke.yaml      (< 2 min)
 integrator: default
+reduced: "a 4 x 20 mesh, 2 seeds and a 0.3 s activation, to check that the workflow runs: its verdicts test nothing"
 model:
   n_myofibrils: 4
   n_sarcomeres: 20

@@ -182,6 +182,9 @@ def test_every_expected_output_exists_and_is_sane(smoke):
     assert {"1 [myofibril force]", "12 [myofibril force]", "5a", "8", "9a", "10", "11"} <= set(report["id"])
     assert set(report["verdict"]) <= {"pass", "fail", "not run"}
     assert "| id | finding |" in (res / "validation.md").read_text()
+    # a smoke run's pages say, under their title, that their verdicts test nothing
+    for page in (res / "validation.md", res / "tables" / "table1.md"):
+        assert "Made from a reduced configuration:** a 4 x 20 mesh" in page.read_text()[:400], page
 
     for fig in ("fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "length_tension"):
         png = res / "figures" / f"{fig}.png"
@@ -340,6 +343,7 @@ def test_report_has_every_figure_with_a_caption(smoke):
     assert '"results/validation.md": {"name": "validation.md"' in html
     assert '"results/tables/validation.csv": {"name": "validation.csv"' in html
     assert "<strong>Validation.</strong>" in html and "<strong>Validation table.</strong>" in html
+    assert "Made from a reduced configuration:</strong> a 4 x 20 mesh" in html
 
 
 def test_lint_and_format_clean():

@@ -63,6 +63,7 @@ rule eccentric_report:
         "../envs/fiber.yaml"
     params:
         code=script_code("eccentric_report.py"),
+        reduced=config.get("reduced"),
         seeds=len(ECCENTRIC.seeds),
     script:
         "../scripts/eccentric_report.py"

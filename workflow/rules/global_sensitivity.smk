@@ -227,6 +227,7 @@ rule global_report:
         "../envs/fiber.yaml"
     params:
         code=script_code("global_report.py"),
+        reduced=config.get("reduced"),
         setup={
             "mesh": f"{GLOBAL.base.n_myofibrils} x {GLOBAL.base.n_sarcomeres}",
             "seeds": len(GLOBAL.seeds),

@@ -104,6 +104,7 @@ rule scale_report:
         "../envs/fiber.yaml"
     params:
         code=script_code("scale_report.py"),
+        reduced=config.get("reduced"),
         seeds=len(SCALE.seeds),
     script:
         "../scripts/scale_report.py"

@@ -44,6 +44,7 @@ rule aggregate_sensitivity:
         "../envs/fiber.yaml"
     params:
         code=script_code("aggregate.py"),
+        reduced=config.get("reduced"),
         labels=[{"study": "fixed-end"}] * len(sensitivity_baseline())
         + labels("sensitivity"),
     script:

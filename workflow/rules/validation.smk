@@ -24,5 +24,6 @@ rule validation:
         "../envs/fiber.yaml"
     params:
         code=script_code("validation.py"),
+        reduced=config.get("reduced"),
     script:
         "../scripts/validation.py"

@@ -40,6 +40,13 @@ definitions:
           central: {type: string}
           nearest_ecm: {type: string}
 properties:
+  reduced:
+    type: string
+    minLength: 1
+    description: >-
+      set by a configuration that cuts its study's design (a smoke test's mesh, fewer seeds, a
+      subset of the runs): what it cuts. Every results page then says so under its title
+      (fiber.studies.reduced); unset for a full configuration
   targets:
     type: array
     items: {type: string, enum: [reproduction, global_sensitivity, scale, scale_large, eccentric]}

@@ -5,6 +5,7 @@ import sys
 from pathlib import Path
 
 from fiber.studies.paper import aggregate, sensitivity
+from fiber.studies.reduced import with_notice
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
@@ -18,7 +19,8 @@ written = set()
 for out in snakemake.output:
     path = Path(out)
     if path.suffix == ".md":
-        path.write_text(sensitivity.to_markdown(tables["sensitivity"]))
+        page = sensitivity.to_markdown(tables["sensitivity"])
+        path.write_text(with_notice(page, snakemake.params.reduced))
         continue
     stem = path.with_suffix("")
     if stem.name in written:

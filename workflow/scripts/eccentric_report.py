@@ -9,6 +9,7 @@ import pandas as pd
 from fiber.studies.eccentric import EccentricStudy, report
 from fiber.studies.eccentric.analysis import READINGS, content_series
 from fiber.studies.paper.figures import save
+from fiber.studies.reduced import with_notice
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
@@ -42,6 +43,6 @@ figures = {name: Path(out[f"{name}_png"]).relative_to(root).as_posix()
 page = report.to_markdown(runs, stats, tables["eccentric_tests"], tables["eccentric_verdicts"], figures, p,
                           mesh=study.tag, seeds=snakemake.params.seeds)
 tmp = Path(out.page).with_suffix(".tmp")
-tmp.write_text(page)
+tmp.write_text(with_notice(page, snakemake.params.reduced))
 tmp.replace(out.page)
 logging.info("wrote %s", list(out))

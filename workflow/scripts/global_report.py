@@ -9,6 +9,7 @@ import pandas as pd
 
 from fiber.studies.global_sensitivity import report
 from fiber.studies.paper.figures import save
+from fiber.studies.reduced import with_notice
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
@@ -30,6 +31,6 @@ page = report.to_markdown(morris_points, morris, selected, sobol_points, sobol,
                           setup=dict(snakemake.params.setup), default_point=default,
                           calibration=cal, checked=checked)
 tmp = Path(snakemake.output.page).with_suffix(".tmp")
-tmp.write_text(page)
+tmp.write_text(with_notice(page, snakemake.params.reduced))
 tmp.replace(snakemake.output.page)
 logging.info("wrote %s", list(snakemake.output))

@@ -8,6 +8,7 @@ import pandas as pd
 
 from fiber import read_result
 from fiber.studies.paper.figures import save
+from fiber.studies.reduced import with_notice
 from fiber.studies.scale import report
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
@@ -37,6 +38,6 @@ if "animation" in inp.keys():
     figures["scale_animation"] = Path(inp.animation).relative_to(root).as_posix()
 page = report.to_markdown(fibers, atts, verdicts, figures, large=large, seeds=snakemake.params.seeds)
 tmp = Path(out.page).with_suffix(".tmp")
-tmp.write_text(page)
+tmp.write_text(with_notice(page, snakemake.params.reduced))
 tmp.replace(out.page)
 logging.info("wrote %s", list(out))

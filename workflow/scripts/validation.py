@@ -7,6 +7,7 @@ import pandas as pd
 
 from fiber.run.result import read_metadata
 from fiber.studies.paper import aggregate, validation
+from fiber.studies.reduced import with_notice
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 sys.stderr = open(snakemake.log[0], "w")
@@ -18,4 +19,5 @@ tables["runs"] = pd.DataFrame([aggregate.run_row({}, m) for m in metadata])
 report = validation.findings(tables)
 report.to_csv(snakemake.output.table, index=False)
 params = metadata[0]["params"] if metadata else None
-Path(snakemake.output.report).write_text(validation.to_markdown(report, params=params))
+page = validation.to_markdown(report, params=params)
+Path(snakemake.output.report).write_text(with_notice(page, snakemake.params.reduced))
