@@ -18,7 +18,7 @@ def test_citation_cites_this_version_and_the_paper():
     cff = yaml.safe_load((ROOT / "CITATION.cff").read_text())
     assert cff["type"] == "software" and str(cff["version"]) == fiber.__version__
     assert [r["doi"] for r in cff["references"]] == [PAPER_DOI]
-    assert cff["license"] == metadata("desmin-fiber")["License"] == "MIT"
+    assert cff["license"] == metadata("desmin-fiber")["License-Expression"] == "MIT"
 
 
 def test_citation_is_valid_cff():
