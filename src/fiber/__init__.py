@@ -1,4 +1,4 @@
-"""fiber: the finite-element muscle-fiber model of Meyer et al. (2010), Biophys J 98:258, as its planar sheet or a 3D bundle.
+"""fiber: the finite-element muscle-fiber model of Meyer et al. (2010), Biophys J 98:258.
 
 >>> import fiber
 >>> result = fiber.simulate(fiber.FixedEnd(), fiber.Params(), fiber.Desmin(fraction=0.0), seed=1)
