@@ -53,8 +53,11 @@ def test_cli_rejects_bad_input_before_work(tmp_path, capsys, args, needle):
     # the paper scheme's explicit passive term goes unstable when lambda is tiny
     (["passive", "--integrator", "paper", "--param", "passive_lambda_um=0.05",
       "--protocol-param", "sl_end_um=6.0"], "non-physical element length"),
-    # a desmin link 1e150 times too stiff: the default integrator's step size underflows
-    (["fixed-end", "--param", "desmin_modulus_MPa=1e150"], "step size underflow"),
+    # a desmin link 1e16 times too stiff, within the physical limits (P-4): the default
+    # integrator's step size underflows
+    (["fixed-end", "--myofibrils", "2", "--sarcomeres", "6", "--param", "desmin_modulus_MPa=1.2e6",
+      "--param", "desmin_filament_diameter_nm=1e6", "--param", "myofibril_spacing_nm=0.1"],
+     "step size underflow"),
 ])
 def test_cli_blow_up_of_a_real_run_writes_nothing(tmp_path, capsys, args, needle):
     out = tmp_path / "x.parquet"
