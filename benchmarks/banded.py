@@ -30,12 +30,15 @@ import argparse
 import json
 import os
 import statistics
+import sys
 import time
+from pathlib import Path
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
-
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # records.py, beside this script
 import numpy as np  # noqa: E402
 from numba import njit  # noqa: E402
+from records import add_record_option, write_record  # noqa: E402
 from scipy.linalg import lapack  # noqa: E402
 
 import fiber  # noqa: E402
@@ -110,7 +113,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--mesh", default="10x200", help="myofibrils x sarcomeres")
     ap.add_argument("--repeats", type=int, default=2000)
+    add_record_option(ap)
     args = ap.parse_args()
+    timings = []
     rows, sarcomeres = (int(v) for v in args.mesh.split("x"))
     ab0 = newton_matrix(rows, sarcomeres)
     reference = ab0.copy()
@@ -123,19 +128,23 @@ def main() -> None:
             out[:, 0] = 1.0 / out[:, 0]  # ours keeps 1 / L[j, j] in place of the diagonal
         else:
             fn(out)
-        print(json.dumps(dict(method=name, mesh=args.mesh, unknowns=ab0.shape[0],
-                              bandwidth=ab0.shape[1] - 1, us=round(_time(fn, ab0, args.repeats), 1),
-                              max_diff=float(np.abs(out - reference).max()))))
+        timings.append(dict(method=name, mesh=args.mesh, unknowns=ab0.shape[0],
+                         bandwidth=ab0.shape[1] - 1, us=round(_time(fn, ab0, args.repeats), 1),
+                         max_diff=float(np.abs(out - reference).max())))
+        print(json.dumps(timings[-1]))
     rhs = np.random.default_rng(1).normal(size=ab0.shape[0])
     expected = rhs.copy()
     _general_solve(reference, expected)
     for name, fn in (("solve (general)", _general_solve), ("solve", solve)):
         out = rhs.copy()
         fn(reference, out)
-        print(json.dumps(dict(method=name, mesh=args.mesh, unknowns=ab0.shape[0],
-                              bandwidth=ab0.shape[1] - 1,
-                              us=round(_time(lambda b, fn=fn: fn(reference, b), rhs, args.repeats), 1),
-                              max_diff=float(np.abs(out - expected).max()))))
+        timings.append(dict(method=name, mesh=args.mesh, unknowns=ab0.shape[0],
+                         bandwidth=ab0.shape[1] - 1,
+                         us=round(_time(lambda b, fn=fn: fn(reference, b), rhs, args.repeats), 1),
+                         max_diff=float(np.abs(out - expected).max())))
+        print(json.dumps(timings[-1]))
+    if args.record:
+        write_record("banded", args, timings)
 
 
 if __name__ == "__main__":

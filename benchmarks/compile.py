@@ -25,6 +25,9 @@ import tempfile
 import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # records.py, beside this script
+from records import add_record_option, write_record  # noqa: E402
+
 FIBER = str(Path(sys.executable).parent / "fiber")
 
 
@@ -55,6 +58,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--repeats", type=int, default=1)
     parser.add_argument("--out", help="write the medians as JSON here")
+    add_record_option(parser)
     args = parser.parse_args()
     samples = [measure() for _ in range(args.repeats)]
     medians = {k: statistics.median(s[k] for s in samples) for k in samples[0]}
@@ -62,6 +66,8 @@ def main() -> None:
         print(f"{name:40s} {seconds:6.1f} s")
     if args.out:
         Path(args.out).write_text(json.dumps(medians, indent=1))
+    if args.record:
+        write_record("compile", args, dict(medians_s=medians, samples_s=samples))
 
 
 if __name__ == "__main__":

@@ -40,6 +40,9 @@ from pathlib import Path
 
 import pandas as pd
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # records.py, beside this script
+from records import add_record_option, write_record  # noqa: E402
+
 REPO = Path(__file__).resolve().parents[1]
 # columns of the tables that measure the run, not its result
 RUN_TIME_COLUMNS = re.compile(r"wall|source_fingerprint|^version$")
@@ -200,6 +203,7 @@ def main(argv: list[str] | None = None) -> None:
                     "commit's own file (default: config/config.yaml)")
     ap.add_argument("--keep", help="keep the clones and their results in this directory")
     ap.add_argument("--out", help="write every measurement as JSON here")
+    add_record_option(ap)
     args = ap.parse_args(argv)
     if args.repeat < 1 or args.cores < 1:
         ap.error("--repeat and --cores must be at least 1")
@@ -240,6 +244,8 @@ def main(argv: list[str] | None = None) -> None:
     if args.out:
         Path(args.out).parent.mkdir(parents=True, exist_ok=True)
         Path(args.out).write_text(json.dumps(runs, indent=1))
+    if args.record:
+        write_record("design", args, runs)
 
 
 if __name__ == "__main__":

@@ -33,10 +33,13 @@ import argparse
 import json
 import os
 import statistics
+import sys
 import time
 from pathlib import Path
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # records.py, beside this script
+from records import add_record_option, write_record  # noqa: E402
 
 import fiber  # noqa: E402
 
@@ -150,6 +153,12 @@ def peer(method: str, mesh: str, activation_s: float, out: str) -> None:
               f"{r['default_stress_diff_percent']:+.4f} |")
 
 
+def _record(args: argparse.Namespace, out: str) -> None:
+    """The JSON the run wrote to ``out``, kept as a benchmark record (``--record``)."""
+    if args.record:
+        write_record("integrators", args, json.loads(Path(out).read_text()))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
@@ -164,14 +173,17 @@ def main() -> None:
     ap.add_argument("--desmin", nargs="+", choices=("wt", "null"), default=["wt", "null"],
                     help="conditions for --seeds")
     ap.add_argument("--reference", help="a --seeds output whose paper-scheme runs to reuse")
+    add_record_option(ap)
     args = ap.parse_args()
     if args.peer:
         out = args.out.replace("integrators.json", f"peer_{args.peer}.json")
-        return peer(args.peer, args.peer_mesh, args.peer_activation_s, out)
+        peer(args.peer, args.peer_mesh, args.peer_activation_s, out)
+        return _record(args, out)
     if args.seeds:
         out = args.out.replace("integrators.json",
                                f"integrators_sl{args.sl_activation_um:g}_seeds{args.seeds}.json")
-        return seeds(args.seeds, args.sl_activation_um, args.desmin, out, args.reference)
+        seeds(args.seeds, args.sl_activation_um, args.desmin, out, args.reference)
+        return _record(args, out)
 
     sl = args.sl_activation_um
     if sl != 3.0:
@@ -201,6 +213,7 @@ def main() -> None:
 
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(report, indent=2))
+    _record(args, args.out)
     print("\n| condition | default [s] | paper [s] | speed-up | stress diff [%] | stagger diff [%] |")
     print("|---|---|---|---|---|---|")
     for r in report:

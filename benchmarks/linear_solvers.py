@@ -54,8 +54,9 @@ import time
 from pathlib import Path
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
-
-import numpy as np
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # records.py, beside this script
+import numpy as np  # noqa: E402
+from records import add_record_option, write_record  # noqa: E402
 
 
 def _wild_type_mesh(case: str):
@@ -103,9 +104,9 @@ def dump(case: str, out: Path, solver: str = "mg") -> list[Path]:
         print(f, "n", n, "h", h, file=sys.stderr, flush=True)
 
     for phase in plan:
-        t_act = t if phase.active else None
+        t_act = t if phase.stimulation == "start" else None
         s.start_phase(t, x, lce, grips, phase.grip_velocity_um_per_s, t_act)
-        if phase.active:
+        if phase.stimulation == "start":
             for tt in (0.01, 0.1, 1.0):
                 s.advance_past(t + tt)
                 save(f"active{tt}", t_act)
@@ -170,9 +171,11 @@ def _best(fn, reps):
     return best, out
 
 
-def bench(path: Path, methods, reps: int, direct_max: int, amg_max: int):
+def bench(path: Path, methods, reps: int, direct_max: int, amg_max: int) -> list[dict]:
+    """Solve one dumped matrix by every method; print and return one row per method."""
     from fiber.numerics.linalg import multigrid, sparse
 
+    rows: list[dict] = []
     z = np.load(path)
     ab, lk, la, lb, nrow, b = z["ab"], z["lk"], z["la"], z["lb"], int(z["nrow"]), z["rhs"]
     n = ab.shape[0]
@@ -249,6 +252,8 @@ def bench(path: Path, methods, reps: int, direct_max: int, amg_max: int):
                 row[k] = round(row[k], 5)
         row["memory_mb"] = round(row["memory_mb"], 2)
         print(json.dumps(row), flush=True)
+        rows.append(row)
+    return rows
 
 
 def main() -> None:
@@ -266,6 +271,7 @@ def main() -> None:
     bn.add_argument("--reps", type=int, default=3)
     bn.add_argument("--direct-max", type=int, default=200_000)
     bn.add_argument("--amg-max", type=int, default=2_000_000)
+    add_record_option(bn)
     args = ap.parse_args()
     if args.cmd == "dump":
         out = Path(args.dir)
@@ -273,8 +279,10 @@ def main() -> None:
         for c in args.cases:
             dump_stretched(c, out) if args.stretched else dump(c, out, args.solver)
     else:
-        for f in args.files:
-            bench(Path(f), args.methods, args.reps, args.direct_max, args.amg_max)
+        rows = [row for f in args.files
+                for row in bench(Path(f), args.methods, args.reps, args.direct_max, args.amg_max)]
+        if args.record:
+            write_record("linear_solvers", args, rows)
 
 
 if __name__ == "__main__":

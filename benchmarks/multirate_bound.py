@@ -47,13 +47,15 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
 import time
 from collections import deque
 from pathlib import Path
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
-
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # records.py, beside this script
 import numpy as np  # noqa: E402
+from records import add_record_option, write_record  # noqa: E402
 
 import fiber  # noqa: E402
 from fiber.numerics.solvers import implicit  # noqa: E402
@@ -172,6 +174,7 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--placement", default="random", help="of a fraction: random | ecm | central")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out", type=Path, default=None)
+    add_record_option(ap)
     args = ap.parse_args(argv)
     protocol, params = _case(args)
     try:
@@ -234,6 +237,8 @@ def main(argv: list[str] | None = None) -> dict:
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps(result, indent=1))
+    if args.record:
+        write_record("multirate_bound", args, result)
     return result
 
 

@@ -23,8 +23,11 @@ import resource
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # records.py, beside this script
+from records import add_record_option, write_record  # noqa: E402
 
 
 def _one(case: str, desmin: str) -> dict:
@@ -72,10 +75,12 @@ def main() -> None:
     ap.add_argument("--desmin", nargs="+", default=["wt"], help="wt | null | fraction")
     ap.add_argument("--out", help="append the JSON lines to this file")
     ap.add_argument("--one", nargs=2, help=argparse.SUPPRESS)  # the subprocess
+    add_record_option(ap)
     args = ap.parse_args()
     if args.one:
         print(json.dumps(_one(*args.one)))
         return
+    rows = []
     for case in args.case:
         for desmin in args.desmin:
             proc = subprocess.run([sys.executable, __file__, "--case", case, "--one", case, desmin],
@@ -85,9 +90,12 @@ def main() -> None:
             else:
                 line = proc.stdout.strip().splitlines()[-1]
             print(line, flush=True)
+            rows.append(json.loads(line))
             if args.out:
                 with open(args.out, "a") as f:
                     f.write(line + "\n")
+    if args.record:
+        write_record("scale", args, rows)
 
 
 if __name__ == "__main__":
