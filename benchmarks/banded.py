@@ -14,7 +14,7 @@ microseconds per factor and the largest difference from the general loop's facto
 Measured here (10 x 200, bandwidth 12, 2,412 unknowns, the other core idle): general 180 us,
 cholesky 85 us, dpbtrf 84 us (its copy of the matrix included). Since each column is scaled by
 the reciprocal of its pivot (one division per column, the factor keeping 1 / L[j, j] in place of
-the diagonal; docs/model.md N-7), the factor is bit-identical to the general loop's and to
+the diagonal; N-7), the factor is bit-identical to the general loop's and to
 dpbtrf's, which scales the same way; before, with a division per band entry, cholesky took
 109 us and dpbtrf's factor differed from it by ~2e-13. dpbtrf is not used: the loop is as fast,
 and the compiled Newton loop would need a binding to scipy's Cython LAPACK to call it.

@@ -8,7 +8,7 @@ Each measurement is a fresh clone of this repository at a commit (uncommitted ch
 measured), run with the clone's own ``src/`` first on the path, so the code is that commit's and
 the dependencies this environment's, and with an empty numba cache, so the kernels are compiled
 on the way as on a first run after an install. This machine's speed drifts by 5-25 % within an
-hour (docs/pipeline.md): compare commits only within one invocation, where ``--repeat``
+hour (benchmarks/README.md): compare commits only within one invocation, where ``--repeat``
 alternates them.
 While a run goes, Snakemake's progress (``N of M steps``) is shown every few seconds.
 

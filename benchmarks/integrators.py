@@ -15,7 +15,7 @@ ratio >= 50, stress within 0.5 %, stagger within 2 %.
 ``--seeds N`` runs seeds 1..N once each with both integrators and compares the seed means
 (Welch's SE of the difference) and the per-seed differences (paired: the same seed is the same
 fiber, so their SE shows a bias the seed-to-seed spread hides): on the descending limb a wild-type run's
-stress depends on the order of a cascade of pops that round-off can change (docs/model.md N-3),
+stress depends on the order of a cascade of pops that round-off can change (N-3),
 so one seed cannot show agreement there, N seeds can. ``--reference FILE`` reuses the paper
 scheme's runs from an earlier ``--seeds`` output of the same case (refused if its parameters,
 package version or SL differ) to judge a changed default integrator without rerunning them.

@@ -7,7 +7,7 @@
     python benchmarks/multirate_bound.py --mesh 4x20          # a small fiber, for a quick look
 
 On the descending limb the default integrator spends its steps on popping sarcomeres
-(docs/model.md N-3). A multirate scheme would step the few fast components with the small
+(N-3). A multirate scheme would step the few fast components with the small
 steps and the rest with larger ones. This script bounds what that could gain, from the
 single-rate run's own accepted steps, with no multirate code.
 
@@ -213,7 +213,7 @@ def main(argv: list[str] | None = None) -> dict:
             and recorded.summary["n_steps"] == plain.summary["n_steps"])
     if not same or len(bounds) != 1:
         raise SystemExit("the recorded run differs from the unrecorded one, or its rows were stepped "
-                         "apart in groups (docs/model.md N-6; too few links): no bound")
+                         "apart in groups (N-6; too few links): no bound")
     result = {"case": (f"Morris point {args.morris_point}" if args.morris_point is not None
                        else f"default set, {args.mesh[0]} x {args.mesh[1]}, {args.sl_activation_um} um"),
               "desmin": args.desmin, "placement": args.placement, "seed": args.seed, "steps": plain.summary["n_steps"],

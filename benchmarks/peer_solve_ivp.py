@@ -10,7 +10,7 @@ with F the elastic nodal forces (passive, SE, tendon, desmin), solved by one fac
 and the sparsity pattern of the Jacobian given to the solver so its finite-difference
 Jacobian costs one right-hand side per column group. Where the CE has no capacity (before
 activation, off the filament overlap) it follows its sarcomere, l' = L', as in fiber's own
-integrators (docs/model.md N-2). The mesh, the protocol phases and the observables are fiber's,
+integrators (N-2). The mesh, the protocol phases and the observables are fiber's,
 so only the time integration differs. It is generous to the baseline: the elastic forces use
 fiber's compiled kernel and A's factor is computed once.
 """
@@ -89,7 +89,7 @@ class PeerModel:
         wv = np.empty_like(g)
         short = g < 1.0  # Hill: g = (1 - u)/(1 + u/a), u = -w  ->  u = (1 - g)/(1 + g/a)
         wv[short] = -(1.0 - g[short]) / (1.0 + g[short] / m.hill_a)
-        gm, k = m.g_max, m.kappa  # lengthening branch of docs/model.md M-2, flat at g_max
+        gm, k = m.g_max, m.kappa  # lengthening branch of M-2, flat at g_max
         gl = np.minimum(g[~short], gm)
         wv[~short] = np.where(gl >= gm, 1.0, (gl - 1.0) / ((gm - gl) * k + gm - 1.0))
         dl[on] = m.vmax * wv

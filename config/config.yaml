@@ -53,7 +53,8 @@ sensitivity:
 # Fixed-end stress vs mean SL at activation (Discussion: no WT/null gap on the plateau,
 # the descending limb the paper activates on, and beyond it). The point equal to
 # protocols.fixed_end.sl_activation_um reuses the fixed-end runs. Activated beyond 3 um
-# sarcomeres pop one after another and a run takes 5-45 s instead of 0.4 s (docs/pipeline.md):
+# sarcomeres pop one after another and a run takes 5-45 s instead of 0.4 s
+# (docs/explanation/evidence/descending-limb.md):
 # 3.4 and 3.6 um are two thirds of the full run's time.
 length_tension:
   enabled: true

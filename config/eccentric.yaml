@@ -1,19 +1,19 @@
-# The eccentric study (fiber.eccentric; docs/pipeline.md, results/eccentric.md): repeated
+# The eccentric study (fiber.studies.eccentric; docs/explanation/injury.md, results/eccentric.md): repeated
 # lengthening contractions of wild type, null and the Fig 7 partial contents, judged against
 # Sam et al. 2000 (null less injured) and Palmisano et al. (injury rising with desmin content
-# and saturating), under two injury readings (docs/model.md E-1, E-2).
+# and saturating), under two injury readings (E-1, E-2).
 #   snakemake -j2 --configfile config/eccentric.yaml
 # Merged over config/config.yaml: the same parameter set and integrator.
 targets: [eccentric]
 eccentric_study:
   enabled: true
-  # 5 x 100, as the global study's screening (docs/model.md G-5, E-3): 400 runs in ~25 min
+  # 5 x 100, as the global study's screening (G-5, E-3): 400 runs in ~25 min
   # here. A wild-type run at the paper's 10 x 200 costs 66 s (popping sarcomeres set the step
   # size), ~9x more: set 10 and 200 for the paper's mesh on a cluster (about 5 core-hours)
   n_myofibrils: 5
   n_sarcomeres: 100
   seeds: 10
-  # fiber.protocols.Eccentric fields (docs/model.md M-20); strain and speed here are those of
+  # fiber.protocols.Eccentric fields (M-20); strain and speed here are those of
   # the content and control series
   protocol:
     sl_activation_um: 2.45

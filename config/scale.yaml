@@ -1,6 +1,6 @@
-# The scale study (fiber.scale; docs/pipeline.md, results/scale.md): the paper's design on
+# The scale study (fiber.studies.scale; docs/explanation/conjectures.md, results/scale.md): the paper's design on
 # planar sheets and hexagonal bundles of growing size, judged against the Discussion's
-# conjectures C1-C3 (docs/model.md S-1..S-3).
+# conjectures C1-C3 (S-1..S-3).
 #   snakemake -j2 --configfile config/scale.yaml
 # Merged over config/config.yaml: the same parameter set, protocols and integrator.
 targets: [scale]
@@ -12,7 +12,7 @@ scale_study:
   hexagonal: [19, 61, 127]
   n_sarcomeres: 200
   # seeds per condition (common random numbers across conditions); the whole design is ~17
-  # core-hours (docs/pipeline.md): a cluster run. config/scale_reduced.yaml is the part that
+  # core-hours (docs/how-to/slurm.md): a cluster run. config/scale_reduced.yaml is the part that
   # runs on a 2-core machine in about an hour.
   seeds: 10
   fractions: [0.01, 0.1, 0.5]

@@ -1,6 +1,6 @@
 # The scale study at 3 seeds instead of 10: every fiber of config/scale.yaml, plus planar 4 and
 # hexagonal 7, the pair whose centres are 2 myofibrils from the ECM (planar 10 and hexagonal
-# 61 are the pair at 5). About 45 minutes on 2 cores (docs/pipeline.md).
+# 61 are the pair at 5). About 45 minutes on 2 cores (docs/how-to/run-a-study.md).
 #   snakemake -j2 --configfile config/scale.yaml config/scale_reduced.yaml
 scale_study:
   enabled: true

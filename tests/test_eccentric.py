@@ -110,7 +110,7 @@ def test_capacity_reaches_every_part_of_a_partitioned_fiber(params):
 
 def test_rest_returns_every_contraction_to_the_same_relaxed_state(off_and_on):
     """Each rest ends at rest (no drift left) and in the state the first rest ended in, so the
-    next contraction starts where the first did (docs/model.md M-20: why 4 s)."""
+    next contraction starts where the first did (M-20: why 4 s)."""
     ts = off_and_on[0].time_series
     rests = ts[ts.phase == "rest"].groupby("contraction")
     ends = rests.stress_kPa.last()
@@ -211,7 +211,7 @@ def test_paper_scheme_agrees(params):
     """The study's outcomes agree with the paper's explicit scheme: stresses, lengths and stagger
     within 0.5 %, link-force peaks (reached while the fiber relaxes around popped sarcomeres)
     within 2 %. The stress at an instant while a sarcomere pops converges slowly in atol: 3 %
-    apart here at the end of the stretch (docs/model.md N-8); no study outcome is such an instant."""
+    apart here at the end of the stretch (N-8); no study outcome is such an instant."""
     proto = Eccentric(n_contractions=1, isometric_s=0.1, hold_s=0.0, relax_s=0.05, rest_s=0.2, strain=0.05)
     a = fiber.simulate(proto, params, fiber.Desmin(), seed=1).contractions.iloc[0]
     b = fiber.simulate(proto, params, fiber.Desmin(), seed=1, integrator="paper").contractions.iloc[0]

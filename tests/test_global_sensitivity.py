@@ -146,7 +146,7 @@ def test_the_paper_mesh_overlay_screens_around_10_x_200():
     (base,) = study.points("default")
     params = fiber.Params.create(**base.overrides)
     assert (params.n_myofibrils, params.n_sarcomeres) == (10, 200)
-    # the mesh factors span Table 1's +-10 % of that mesh (docs/model.md G-1)
+    # the mesh factors span Table 1's +-10 % of that mesh (G-1)
     sizes = {fiber.Params.create(**p.overrides).n_sarcomeres for p in study.points("morris")}
     assert min(sizes) >= 180 and max(sizes) <= 220 and len(sizes) > 1
     # and the screening mesh without the overlay

@@ -1,4 +1,4 @@
-"""The hexagonal bundle (docs/model.md M-19) and the PCG linear solver (N-7).
+"""The hexagonal bundle (M-19) and the PCG linear solver (N-7).
 
 Covers the lattice's structure, the generalised desmin placement, the planar sheet unchanged
 by the generalisation, force balance and symmetry of a 3D fiber, and the solvers agreeing.
@@ -101,7 +101,7 @@ def test_hexagonal_placement_ranks_links_by_distance_from_the_ecm():
 # ---------------------------------------------------------------- planar unchanged
 @pytest.mark.parametrize("desmin, placement, stress, stagger", [
     # values of the planar model since the CE solve stops at an update of 1e-10 um instead of
-    # 1e-12 (docs/model.md N-2): its tangent moves by ~1e-7 and with it Newton's path, so the
+    # 1e-12 (N-2): its tangent moves by ~1e-7 and with it Newton's path, so the
     # results move within Newton's tolerance, by at most 2.1e-11 (stress) and 2.0e-10 (stagger);
     # before (wt, null, 0.1 ecm, 0.1 central, 0.2 nearest_ecm): 262.70387400543063,
     # 249.29213715302433, 251.49005943537537, 250.96142645608043, 257.21767390406814 kPa,
@@ -113,7 +113,7 @@ def test_hexagonal_placement_ranks_links_by_distance_from_the_ecm():
     # the banded factor got its fixed-bandwidth copy and the
     # phase loop moved to fiber.numerics.stepping (bandwidth 8 here takes the general loop; the paper's
     # 12 is bit-identical), a round-off change of at most 1.7e-12 (0.1 central: 250.9614264562506, stagger 0.12470725058956315);
-    # before, since the CE lengths follow Newton's last update linearly (docs/model.md N-3),
+    # before, since the CE lengths follow Newton's last update linearly (N-3),
     # which moved them by at most 4e-6 (stress) and 1.3e-5 (stagger) (the error estimate's
     # divided differences by weights, by 2e-11); before, since Newton's early stop:
     # 262.70448509753834, 249.29209998097525, 251.49100056719982, 250.96141849884833,

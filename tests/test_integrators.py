@@ -27,7 +27,7 @@ def _final_sl(integrator, **options):
 
 
 def test_paper_scheme_converges_first_order():
-    # dt = 1e-5 s is within a factor 2 of the explicit SE stability limit (docs/model.md N-1)
+    # dt = 1e-5 s is within a factor 2 of the explicit SE stability limit (N-1)
     ref, _ = _final_sl("paper", dt_s=1.25e-6)
     errors = [np.abs(_final_sl("paper", dt_s=dt)[0] - ref).max() for dt in (1e-5, 5e-6, 2.5e-6)]
     ratios = np.array(errors[:-1]) / np.array(errors[1:])
@@ -45,8 +45,8 @@ def test_default_converges_to_the_paper_limit():
 
 
 def test_pop_factor_applies_only_while_a_sarcomere_pops():
-    """pop_factor scales the tolerances while an active CE lengthens faster than Vmax (docs/model.md
-    N-3). Activated at 3.4 um the 3 x 10 fiber pops no sarcomere (its passive stretch moves some
+    """pop_factor scales the tolerances while an active CE lengthens faster than Vmax (N-3).
+    Activated at 3.4 um the 3 x 10 fiber pops no sarcomere (its passive stretch moves some
     CEs faster than Vmax, but they are inactive): any factor gives the same run, bit for bit.
     At 3.6 um sarcomeres pop: a tighter tolerance takes more steps, the default 16 fewer."""
     def run(sl_um, factor):
@@ -88,7 +88,7 @@ def test_blow_up_names_time_row_and_column(bad):
         make_integrator("default", mesh).check(x, 0.25)
 
 
-# --- non-finite states and blow-ups (docs/model.md N-4) -------------------------------------
+# --- non-finite states and blow-ups (N-4) -------------------------------------
 
 def _tiny_state(params=TINY, mean_sl_um=2.6):
     from fiber.mesh import build
@@ -148,7 +148,7 @@ def test_newton_stops_after_one_update_only_when_its_contraction_predicts_conver
     """Newton's error after an update dx is about c |dx|^2: with c measured on an earlier
     solve, one update from a start near the solution is enough (the iteration that would only
     show it was small is spared) and leaves the state within the tolerance; from a start far
-    off, or with c not yet measured, Newton iterates as before (docs/model.md N-3)."""
+    off, or with c not yet measured, Newton iterates as before (N-3)."""
     from fiber.numerics.solvers.implicit import CONVERGED
     mesh, x0, lce0, grips = _tiny_state()
     exact, lce_exact = x0.copy(), lce0.copy()

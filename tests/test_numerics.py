@@ -1,6 +1,6 @@
 """Numerics against independent oracles: banded Cholesky vs LAPACK, every tangent vs central
 finite differences, the assembled Newton matrix vs the finite-difference Jacobian, and the
-default integrator vs the paper scheme on the paper's 10 x 200 mesh (docs/model.md N-1..N-4)."""
+default integrator vs the paper scheme on the paper's 10 x 200 mesh (N-1..N-4)."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Integrating independent row groups apart (fiber.numerics.solvers.partitioned, docs/model.md N-6)."""
+"""Integrating independent row groups apart (fiber.numerics.solvers.partitioned, N-6)."""
 
 import numpy as np
 import pytest

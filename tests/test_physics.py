@@ -124,7 +124,8 @@ def test_null_deficit_is_load_sharing_with_the_ecm():
     """Finding 1 on the paper's mesh: desmin tethers the end Z-disks to the ECM.
 
     The myofibril-only force (the paper's stress) drops by 10-30 % without desmin while the
-    total grip force stays within 2 %, and the null end sarcomeres end shorter (docs/calibration.md).
+    total grip force stays within 2 %, and the null end sarcomeres end shorter
+    (docs/explanation/evidence/calibration.md).
     """
     runs = {d: fiber.simulate(fiber.FixedEnd(), fiber.Params(), fiber.Desmin(fraction=f), seed=1)
             for d, f in (("wt", 1.0), ("null", 0.0))}

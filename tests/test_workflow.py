@@ -221,7 +221,7 @@ def test_stress_table_is_the_run_files_and_obeys_the_physics(smoke):
         assert row["time_of_peak_s"] == act.loc[act["stress_kPa"].idxmax(), "t_activation_s"]
 
     p_max = SMOKE["model"].get("max_contractile_stress_kPa", fiber.Params().max_contractile_stress_kPa)
-    # the paper's stress is the myofibril force over the myofibril area (docs/model.md M-13)
+    # the paper's stress is the myofibril force over the myofibril area (M-13)
     assert (stress["fixed_end_stress_kPa"] == stress["fixed_end_stress_myofibril_kPa"]).all()
     assert (stress["fixed_end_stress_myofibril_kPa"] > 0.2 * p_max).all()
     assert (stress["fixed_end_stress_myofibril_kPa"] < p_max).all()  # activated at 3 um
@@ -468,7 +468,7 @@ def test_kill_and_resume_gives_the_uninterrupted_results(smoke, tmp_path):
     again = _snakemake(repo, *cmd[1:])
     text = again.stdout + again.stderr
     assert again.returncode != 0 and "--unlock" in text, text
-    # the documented recovery (README, docs/pipeline.md): unlock, then the same command (the
+    # the documented recovery (README, docs/how-to/recover-after-a-crash.md): unlock, then the same command (the
     # default profile sets rerun-incomplete, so the jobs that were cut off run again)
     assert _snakemake(repo, "--unlock", "--configfile", "config/smoke.yaml").returncode == 0
     resumed = _snakemake(repo, *cmd[1:])
@@ -515,7 +515,7 @@ def test_corrupt_run_file_is_named_in_the_aggregate_log(smoke, tmp_path):
 
 # ---------------------------------------------------------------- pinned findings
 # What the full design (config/config.yaml) reproduces today (README "What is reproduced",
-# docs/calibration.md). config/pinned.yaml keeps the paper's mesh and protocols with fewer
+# docs/explanation/reproduction.md). config/pinned.yaml keeps the paper's mesh and protocols with fewer
 # seeds and only the runs these findings read, about 2 min on 2 cores.
 PINNED = ("1 [myofibril force]", "4 [total force]", "5a", "5c", "6a", "7a", "7b", "8",
           "9a", "9b", "9c", "9d", "10", "11")

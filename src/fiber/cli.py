@@ -154,7 +154,7 @@ def _params(args) -> int:
         return 0
     width = max(map(len, defaults))
     shown = {k: f"{r[0]:g} - {r[1]:g}" if r else "" for k, r in ranges.items()}
-    print(f"{'parameter':<{width}}  {'default':>10}  {'plausible':>13}  description [units] (docs/model.md)")
+    print(f"{'parameter':<{width}}  {'default':>10}  {'plausible':>13}  description [units] (docs/reference/model/)")
     for name, value in defaults.items():
         print(f"{name:<{width}}  {value!s:>10}  {shown[name]:>13}  {units()[name]}")
     return 0

@@ -1,4 +1,4 @@
-# Eccentric study (fiber.studies.eccentric; docs/pipeline.md, docs/model.md M-20..M-22, E-1, E-2):
+# Eccentric study (fiber.studies.eccentric; docs/explanation/injury.md; M-20..M-22, E-1, E-2):
 # repeated lengthening contractions of wild type, null and partial desmin, and whether the
 # model reproduces Sam et al. 2000 and Palmisano et al. under either injury reading.
 #   snakemake -j2 --configfile config/eccentric.yaml

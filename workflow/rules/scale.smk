@@ -1,4 +1,4 @@
-# Scale study (fiber.studies.scale; docs/pipeline.md, docs/model.md S-1..S-3): the paper's findings on
+# Scale study (fiber.studies.scale; docs/explanation/conjectures.md; S-1..S-3): the paper's findings on
 # planar sheets and hexagonal bundles of growing size, and the Discussion's conjectures C1-C3.
 #   snakemake -j2 --configfile config/scale.yaml
 # One job per fiber, protocol and condition (all seeds, one Parquet file each); the large

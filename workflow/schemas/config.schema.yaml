@@ -90,7 +90,7 @@ properties:
     type: object
     additionalProperties: false
     required: [enabled]
-    description: the scale study (fiber.studies.scale, docs/pipeline.md); config/scale.yaml enables it
+    description: the scale study (fiber.studies.scale, docs/explanation/conjectures.md); config/scale.yaml enables it
     properties:
       enabled: {type: boolean}
       planar:
@@ -132,7 +132,7 @@ properties:
     type: object
     additionalProperties: false
     required: [enabled]
-    description: the eccentric study (fiber.studies.eccentric, docs/pipeline.md); config/eccentric.yaml enables it
+    description: the eccentric study (fiber.studies.eccentric, docs/explanation/injury.md); config/eccentric.yaml enables it
     properties:
       enabled: {type: boolean}
       n_myofibrils: {type: integer, minimum: 2}

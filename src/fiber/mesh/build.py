@@ -95,7 +95,7 @@ def build(params: Params, mask: np.ndarray, mean_sl_um: float, rng: np.random.Ge
 
     Every element of a row starts at the same passive tension: p_ij is scaled so Eq 3 gives
     the row's nominal tension at its Eq 8 length (Fig 3 inset); ECM rows get the same length
-    distribution so desmin starts lateral and unloaded (docs/model.md M-6, M-12). ``lattice``
+    distribution so desmin starts lateral and unloaded (M-6, M-12). ``lattice``
     is the cross-section (default: the one ``params.geometry`` names).
     """
     d: Derived = params.derived()

@@ -8,7 +8,7 @@ sarcolemma: each perimeter myofibril has one ECM row of its own, joined to it by
 candidate desmin link per such site (2 on an edge of the hexagon, 3 at a corner), as the
 planar sheet joins each outer myofibril to its ECM row by one link per missing neighbour.
 The ECM rows are not coupled to each other, and each meets the grips through its own tendon,
-as in the planar sheet (docs/model.md M-19).
+as in the planar sheet (M-19).
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ into a mesh. Each geometry (:mod:`.planar`, :mod:`.hexagonal`) is one builder of
 Candidate desmin pairs are kept in the order of the paper's placement vector
 (:func:`v_order`): distance from the ECM rising from both ends towards the middle, so the
 ``central`` draw (centred on the vector's middle) prefers the links farthest from the ECM
-and the ``ecm`` draw (the vector rotated by half) the links at the ECM (docs/model.md M-11,
+and the ``ecm`` draw (the vector rotated by half) the links at the ECM (M-11,
 M-19). For the planar sheet this is exactly the interfaces in their natural order.
 """
 

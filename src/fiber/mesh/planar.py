@@ -2,7 +2,7 @@
 
 Rows ``0`` and ``R+1`` are ECM, rows ``1..R`` myofibrils; each interface ``i`` (between rows
 ``i`` and ``i+1``, ``i = 0..R``) is one candidate desmin pair, so the pairs are the paper's
-R+1 interfaces in their natural order (docs/model.md M-11).
+R+1 interfaces in their natural order (M-11).
 """
 
 from __future__ import annotations

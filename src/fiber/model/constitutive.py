@@ -27,7 +27,7 @@ def length_tension(length_um, pts, vals):
 
 @njit(**_JIT)
 def force_velocity(v_um_per_s, vmax, hill_a, g_max, kappa):
-    """Force-velocity factor g(v) and dg/dv [s/um] (docs/model.md M-2).
+    """Force-velocity factor g(v) and dg/dv [s/um] (M-2).
 
     ``v`` is the CE lengthening velocity (negative = shortening), w = v / Vmax.
     Shortening: Hill's hyperbola with a/P0 = b/Vmax = ``hill_a``, g = 0 at and beyond Vmax.
@@ -44,7 +44,7 @@ def force_velocity_w(w, hill_a, g_max, kappa):
     """:func:`force_velocity` of the reduced velocity w = v / Vmax: g(w) and dg/dw.
 
     One division per call: the CE solve evaluates it in every Newton iteration, where each
-    division waits for the one before (docs/model.md N-2)."""
+    division waits for the one before (N-2)."""
     if w >= 0.0:
         if w >= 1.0:
             return g_max, 0.0
@@ -66,7 +66,7 @@ def passive_tension(length_um, p_nN, m_um, lam_um):
 
 
 def ecm_stress_curve(sl_um, params) -> np.ndarray:
-    """Nominal ECM element stress [kPa] at element length(s) ``sl_um`` (docs/model.md M-7).
+    """Nominal ECM element stress [kPa] at element length(s) ``sl_um`` (M-7).
 
     ``"linear"``: Hookean, zero at the reference length (the fiber's initial SL) and
     ``ecm_stress_at_slmax_kPa`` at ``ecm_sl_max_um``; ``"exponential"``: the Eq 3 form through
@@ -109,7 +109,7 @@ def solve_contractile(length_um, lce_hist, h_eff, p_act, s, pts, vals, vmax, hil
     if p_act <= 0.0 or length_um <= lo:
         return length_um, 0.0, 0.0
     # w = v / Vmax per um of CE lengthening over the step: a product in the Newton loop instead
-    # of two divisions (each waits for the one before; docs/model.md N-2)
+    # of two divisions (each waits for the one before; N-2)
     w_per_um = 1.0 / (h_eff * vmax)
     hi = length_um
     if lo < lce_hist < hi:
@@ -142,7 +142,7 @@ def solve_contractile(length_um, lce_hist, h_eff, p_act, s, pts, vals, vmax, hil
             x_new = x + res / dres
             if abs(x_new - x) < 1e-10:
                 # converged: Newton's error after an update dx is ~c dx^2, c ~ 1e3 /um here, so
-                # after 1e-10 um it is below a length's round-off (4e-16 um; docs/model.md
+                # after 1e-10 um it is below a length's round-off (4e-16 um;
                 # N-2); the slope 1e-10 um away is the tangent (relative error ~1e-7; it only
                 # steers the nodal Newton), so the laws need not be evaluated once more
                 x = x_new

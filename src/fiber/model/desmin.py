@@ -7,7 +7,7 @@ pairs of rows are the R+1 interfaces between ECM row 0, myofibrils 1..R and ECM 
 (:class:`fiber.mesh.Lattice`), ordered the same way: distance from the ECM rising from both
 ends of the list to its middle (M-19). Link ``id = pair * (N-1) + (column - 1)``.
 
-Placement (Results, Fig 7; docs/model.md M-11): the ids are arranged in a vector with the
+Placement (Results, Fig 7; M-11): the ids are arranged in a vector with the
 preferred links in its middle; indices are drawn from a normal distribution centred on the
 middle with SD ``placement_sd_links`` and redrawn when taken or out of range.
 - ``central``: the natural order, so the interfaces farthest from the ECM are in the middle;
@@ -18,7 +18,7 @@ middle with SD ``placement_sd_links`` and redrawn when taken or out of range.
   a time (the two ECM interfaces, then the two next to them, ...), a partly filled ring drawn
   uniformly.
   At ``fraction = 2 / (R + 1)`` these are exactly the ECM-interface links (the Discussion's
-  "until all are present (~20 % desmin)"; docs/model.md M-18).
+  "until all are present (~20 % desmin)"; M-18).
 
 ``columns`` (``Params.placement_columns``, M-18) is how ids run within an interface, which the
 paper leaves open: ``"natural"`` (column 1 first), so the middle of the ``ecm`` vector holds ECM
@@ -90,7 +90,7 @@ class Desmin(BaseModel):
         """Boolean array (candidate pairs, interior columns N-1): which links exist.
 
         ``pair_distance`` is each candidate pair's distance from the ECM, the pairs in the
-        order of the placement vector (``Lattice.pairs``; docs/model.md M-11, M-19).
+        order of the placement vector (``Lattice.pairs``; M-11, M-19).
         """
         pair_distance = np.asarray(pair_distance, float)
         shape = (pair_distance.size, n_sarcomeres - 1)

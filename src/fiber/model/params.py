@@ -50,7 +50,7 @@ class Params(BaseModel):
     endomysium_thickness_um: float = _f("endomysium_thickness_um", "endomysium (ECM row) thickness [um]", gt=0)
     tendon_modulus_MPa: float = _f("tendon_modulus_MPa", "tendon elastic modulus [MPa]", gt=0)
 
-    # --- constants the paper leaves open (docs/model.md, M-n) ---
+    # --- constants the paper leaves open (M-n: docs/reference/model/) ---
     lt_knee_um: float = _f("lt_knee_um", "length-tension ascending-limb knee SL [um] (M-1)", gt=0)
     lt_knee_force: float = _f("lt_knee_force", "length-tension force at the knee [P0] (M-1)", gt=0, lt=1)
     fv_lengthening_slope_ratio: float = _f("fv_lengthening_slope_ratio", "lengthening/shortening FV slope at v=0 (M-2)", ge=1)

@@ -38,7 +38,7 @@ def plausible_range(field: str) -> tuple[float, float, str] | None:
 
 
 def parameter_warnings(params: Params) -> list[str]:
-    """One line per parameter outside its plausible range (docs/model.md, P-n)."""
+    """One line per parameter outside its plausible range (P-n, docs/reference/model/)."""
     out = []
     for name, (low, high, basis) in PLAUSIBLE_RANGES.items():
         value = getattr(params, name)

@@ -1,5 +1,5 @@
 """Experimental protocols: passive stretch and fixed-end contraction (the paper's Simulations
-section) and repeated lengthening contractions (docs/model.md M-20).
+section) and repeated lengthening contractions (M-20).
 
 A protocol is compiled into :class:`Phase` objects: intervals with a constant grip velocity,
 a stimulation event at their start and the times at which observables are sampled.
@@ -71,7 +71,7 @@ class FixedEnd(_Protocol):
 
 
 class Eccentric(_Protocol):
-    """Repeated lengthening contractions (docs/model.md M-20).
+    """Repeated lengthening contractions (M-20).
 
     Stretch passively to ``sl_activation_um``; then, ``n_contractions`` times: stimulate
     isometrically for ``isometric_s``, lengthen the active fiber by ``strain`` of its starting

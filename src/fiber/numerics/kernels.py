@@ -29,7 +29,7 @@ def activation(t_active_s, p0, tau):
 @njit(**_JIT)
 def drive(t_s, t_on_s, t_off_s, p0, tau_act, tau_relax):
     """Active capacity at time ``t_s``: Eq 9 from the stimulation onset ``t_on_s`` and, after
-    stimulation ends at ``t_off_s``, an exponential fall with ``tau_relax`` (docs/model.md M-21).
+    stimulation ends at ``t_off_s``, an exponential fall with ``tau_relax`` (M-21).
     NaN onset: never stimulated (0); NaN end: still stimulated."""
     if t_on_s != t_on_s:
         return 0.0
@@ -169,7 +169,7 @@ def advance_contractile(dx, dlce, mesh, lce):
 
     The last Newton update of an implicit step is accepted without another assembly, so the
     CE lengths follow it linearly, as in Newton on the uncondensed system: their error is of
-    the order of the nodal error Newton leaves (docs/model.md N-3), and the next step solves
+    the order of the nodal error Newton leaves (N-3), and the next step solves
     each CE afresh from them.
     """
     nrow = mesh.nrow

@@ -4,7 +4,7 @@
 Every sample gains the columns of :meth:`ContractionLog.observe` (longest sarcomere, fraction
 overstretched, force through the desmin links and through the links into the ECM); every
 contraction gets one row of peaks (:meth:`ContractionLog.table`). Between contractions it
-applies the damage law of docs/model.md M-22: a sarcomere that passed the overstretch length
+applies the damage law of M-22: a sarcomere that passed the overstretch length
 during a contraction keeps ``1 - damage_fraction`` of its active capacity from then on.
 """
 

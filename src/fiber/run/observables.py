@@ -36,7 +36,7 @@ def stagger_per_zdisk(x: np.ndarray, mesh: Mesh, neighbours: np.ndarray) -> np.n
     """|x_b - x_a| over every pair (a, b) of laterally adjacent myofibril rows (``neighbours``,
     ``Lattice.neighbours``), averaged per Z-disk column [um].
 
-    ECM rows carry no Z-disks and are left out (docs/model.md M-14).
+    ECM rows carry no Z-disks and are left out (M-14).
     """
     g = grid(x, mesh)
     return np.abs(g[neighbours[:, 1]] - g[neighbours[:, 0]]).mean(axis=0)

@@ -105,7 +105,7 @@ set-resources:
     runtime: 5
   # global study (config/global.yaml): one point is 28 runs; on the 5 x 100 screening mesh
   # 2-140 s here, at 10 x 200 7-105 s for most points but ~30 min where sarcomeres pop
-  # through the whole activation (docs/pipeline.md): the runtime covers that tail
+  # through the whole activation (docs/explanation/evidence/global-screening.md): the runtime covers that tail
   global_point:
     mem_mb: 1000
     runtime: 60

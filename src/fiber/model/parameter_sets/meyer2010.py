@@ -4,8 +4,8 @@
 dynamics", Biophys J 98:258-266, doi:10.1016/j.bpj.2009.10.014.
 
 The first block is Table 1 of the paper (17 parameters). The second block holds every
-constant the paper leaves open; each is justified in docs/model.md under the heading given
-in its comment (``M-<n>``). Units are part of every key.
+constant the paper leaves open; each is justified by the model-reference entry its comment
+names (``M-<n>``: docs/reference/model/m-<nn>.md). Units are part of every key.
 """
 
 CITATION = (
@@ -62,7 +62,7 @@ OPEN_CHOICES = {
 }
 
 # Plausible range [low, high] of every physical constant, in the units of its key, with the
-# basis in a few words (docs/model.md, "Plausible ranges", P-1..P-3). A value outside its
+# basis in a few words (P-1..P-3, docs/reference/model/). A value outside its
 # range is allowed but warned about (fiber.model.plausibility). Every range holds the default and
 # its +-10 % Table 1 perturbation. Mesh sizes (n_*) and structural choices have no range.
 PLAUSIBLE_RANGES = {

@@ -12,7 +12,7 @@
   takes it above the band's range; ``pcg`` stays available.
 
 :mod:`.vectors` holds the copy the compiled loops share. :func:`choose` picks a solver by size
-(docs/model.md N-7).
+(N-7).
 """
 
 from __future__ import annotations

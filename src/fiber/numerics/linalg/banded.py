@@ -4,7 +4,7 @@ Storage is the transpose of LAPACK's lower band form, ``ab[i, d] = M[i + d, i]``
 ``d = 0..bw``, so the inner loops run over contiguous memory. The factor keeps L's band below
 the diagonal there and, in place of the diagonal, its reciprocal ``ab[j, 0] = 1 / L[j, j]``: one
 division per column instead of one per band entry, and none in the solve, whose substitutions
-then chain multiplications only (docs/model.md N-7). The nodal
+then chain multiplications only (N-7). The nodal
 matrices of the mesh (viscosity / h plus stiffness) are SPD with bandwidth = rows per column,
 so factorisation costs n * bw^2 / 2 and needs no pivoting.
 """

@@ -8,7 +8,7 @@ other rows. Storage: ``ab[i, 0] = M[i, i]``, ``ab[i, 1] = M[i, i + nrow]`` and
 Series elements are orders of magnitude stiffer than a desmin link, so the rows are nearly
 independent chains: conjugate gradients preconditioned by the exact solve of every row's
 tridiagonal part (block Jacobi with one block per row, exact without desmin) converges in a
-few iterations (docs/model.md N-7).
+few iterations (N-7).
 """
 
 from __future__ import annotations

@@ -9,6 +9,6 @@ from numba import njit
 def copy_into(src, dst):
     """``dst[:] = src`` as a loop. Numba compiles an assignment of an array to a slice with a
     shape-mismatch error whose message it formats, ~2.5 s of every cold compile of the step
-    loops (docs/pipeline.md); the compiled loops copy with this instead."""
+    loops (`python benchmarks/compile.py`); the compiled loops copy with this instead."""
     for i in range(dst.shape[0]):
         dst[i] = src[i]

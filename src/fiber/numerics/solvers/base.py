@@ -30,7 +30,7 @@ class Integrator:
                     grip_velocity: tuple[float, float], t_activation: float | None,
                     t_relaxation: float | None = None) -> None:
         """Begin a phase at ``t0``. Stimulation started at ``t_activation`` (None: not
-        stimulated) and ended at ``t_relaxation`` (None: still on), docs/model.md M-21."""
+        stimulated) and ended at ``t_relaxation`` (None: still on), M-21."""
         self.t = t0
         self.t0 = t0
         self.x = x.copy()
@@ -54,7 +54,7 @@ class Integrator:
         return drive(t, *self.stimulation(), self.mesh.p0, self.mesh.tau_act, self.mesh.tau_relax)
 
     def set_capacity(self, capacity: np.ndarray) -> None:
-        """Set the fraction of P0 each CE can still develop (CE order; docs/model.md M-22)."""
+        """Set the fraction of P0 each CE can still develop (CE order; M-22)."""
         self.mesh.ce_capacity[:] = capacity
 
     def advance_to(self, t_end: float) -> None:
@@ -73,7 +73,7 @@ class Integrator:
         """Raise :class:`SimulationError` naming time, row and column of a blow-up.
 
         Checks that every position (and CE length, if given) is finite and every element length
-        is within ``MIN_LENGTH_UM``-``MAX_LENGTH_UM`` (docs/model.md N-4).
+        is within ``MIN_LENGTH_UM``-``MAX_LENGTH_UM`` (N-4).
         """
         bad = first_bad_length(x, self.mesh, MIN_LENGTH_UM, MAX_LENGTH_UM)
         if bad >= 0:

@@ -3,9 +3,9 @@
 Each step solves ``(A + dt K_lin) x' = b(x)`` with A the viscosity matrix and b the nodal
 forces at the current state, then ``x += dt x'``. K_lin holds only the linear tendon and
 desmin springs: without it the rigid translation of a row (damped only by the short tendons)
-and the lateral shear modes between rows are unstable at dt = 0.01 ms (docs/model.md N-1).
+and the lateral shear modes between rows are unstable at dt = 0.01 ms (N-1).
 As dt -> 0 this is the paper's A x' = b. Each CE is updated by a local backward-difference
-solve of its force-velocity law against its SE (docs/model.md N-2).
+solve of its force-velocity law against its SE (N-2).
 """
 
 from __future__ import annotations
@@ -68,7 +68,7 @@ class PaperIntegrator(Integrator):
     def __init__(self, mesh, dt_s: float = 1e-5):
         super().__init__(mesh)
         # The SE is the stiffest explicit element: forward Euler needs dt s / c < 2
-        # (docs/model.md N-1). Refuse before any work rather than return an unstable result.
+        # (N-1). Refuse before any work rather than return an unstable result.
         c = mesh.c[mesh.ce_row >= 0].min() if (mesh.ce_row >= 0).any() else np.inf
         limit = 1.8 * c / mesh.s
         if not 0 < dt_s <= limit:

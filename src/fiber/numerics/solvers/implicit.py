@@ -9,7 +9,7 @@ equation) by Newton's method. Every CE is condensed out: for a trial x its lengt
 from a local scalar solve of its force-velocity law against its SE, and its consistent
 tangent enters the nodal matrix ``A/h_eff + K``, which is SPD and banded (bandwidth = rows per
 column) and is factored by a compiled banded Cholesky. The local truncation error is
-estimated from divided differences of the step history (docs/model.md N-3).
+estimated from divided differences of the step history (N-3).
 """
 
 from __future__ import annotations
@@ -67,14 +67,14 @@ def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, dlce, h, p_act, mesh, r
     index of the node where it failed (or of the largest update of the last iteration) and
     the outcome (``CONVERGED`` or the failure). A trial state is converged only if every
     nodal force, update and CE length is finite: a NaN compares false with everything, so a
-    bare ``max`` of the updates would let it pass as a zero update (docs/model.md N-4).
+    bare ``max`` of the updates would let it pass as a zero update (N-4).
 
     Converged means the error left after the last update is below ``tol``: either that update
     was (the error then is far smaller still), or Newton's quadratic contraction predicts it,
     ``c |dx|^2 < tol``, with ``c = |dx_k| / |dx_{k-1}|^2`` from the last two successive updates
     of any solve, kept in ``contraction[0]`` (0: not known yet, or after a solve that did not
     converge). That spares the
-    iteration whose only purpose is to show the previous one was small (docs/model.md N-3).
+    iteration whose only purpose is to show the previous one was small (N-3).
     """
     worst = 0
     previous = 0.0
@@ -216,7 +216,7 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
     ``BAD_STATE`` with ``fail = (time, node, reason)`` of the attempt that stops the run.
     While a sarcomere pops (``popping[0]``: over the last accepted step some active CE
     lengthened faster than Vmax) both tolerances are multiplied by ``pop_factor``
-    (docs/model.md N-3).
+    (N-3).
     """
     n = hx.shape[1]
     n_ce = hl.shape[1]
@@ -348,8 +348,8 @@ class ImplicitIntegrator(Integrator):
     ``atol_um`` bounds the estimated local error of every node position and CE length;
     the default keeps fixed-end stress within 0.01 % and stagger within 1 % of the paper
     scheme (tests/test_integrators.py, benchmarks/integrators.py). Newton stops once the error
-    left after its last update is below ``newton_tol_um``, 1/20 of ``atol_um`` (docs/model.md
-    N-3): shown by the update itself or predicted by the measured quadratic contraction
+    left after its last update is below ``newton_tol_um``, 1/20 of ``atol_um`` (N-3): shown by the update itself or predicted by the measured
+    quadratic contraction
     (:func:`_newton`); the iteration error then sits far below the truncation error the step
     is accepted with.
     The whole step loop between two sample times runs compiled (:func:`_advance`).
@@ -357,12 +357,12 @@ class ImplicitIntegrator(Integrator):
     ``linear_solver`` is the solve of each Newton iteration (:mod:`fiber.numerics.linalg`): ``banded``
     Cholesky, ``pcg`` (row-block preconditioned CG to a relative residual ``pcg_rtol``), ``mg``
     (CG preconditioned by a multigrid V-cycle across the rows, same tolerance), or ``auto``
-    by the number of rows (docs/model.md N-7).
+    by the number of rows (N-7).
 
     ``pop_factor`` multiplies both tolerances while a sarcomere pops (over the last accepted
     step some active CE lengthened faster than Vmax). The default 16 resolves each pop with ~40
     instead of ~100 steps: a wild-type run at 3.4 um takes 2.5x fewer steps and its stress
-    agrees with the paper scheme over 20 seeds as well as at 1 (docs/model.md N-3); runs in
+    agrees with the paper scheme over 20 seeds as well as at 1 (N-3); runs in
     which nothing pops are the same bit for bit at any factor. Below 1 it tightens them, for
     studies of single pops. ``n_popping_steps`` counts the steps taken at the pop tolerances.
     """

@@ -3,7 +3,7 @@
 Rows joined by no desmin link are independent chains between the two grips, whose motion is
 prescribed: the nodal system splits exactly into one system per connected group of rows. An
 adaptive integrator then controls its step size per group, so a sarcomere popping in one
-myofibril of a desmin-null fiber does not shrink the steps of the others (docs/model.md N-6).
+myofibril of a desmin-null fiber does not shrink the steps of the others (N-6).
 """
 
 from __future__ import annotations

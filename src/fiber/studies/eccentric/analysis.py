@@ -1,7 +1,7 @@
 """Outcomes of the eccentric study: per run, per contraction, per condition; Welch tests and the
-verdicts E-1 and E-2 (docs/model.md).
+verdicts E-1 and E-2 (docs/reference/model/).
 
-Two readings of injury are compared (docs/model.md M-22):
+Two readings of injury are compared (M-22):
 
 - ``popping``: injury is the isometric force lost from the first to the last contraction
   (``force_decline``), caused in the model only by the damage law acting on overstretched
@@ -148,7 +148,7 @@ def content_series(runs: pd.DataFrame, study: EccentricStudy, outcome: str) -> p
 
 
 def shape(series: pd.DataFrame, wt: np.ndarray, null: np.ndarray) -> dict:
-    """Does the outcome rise with content and saturate (docs/model.md E-2)?
+    """Does the outcome rise with content and saturate (E-2)?
 
     rising: wild type above null (Welch p < ALPHA) and the means increase with content
     (Spearman rho >= 0.8 over all contents); saturating: a logarithmic curve in content
@@ -182,7 +182,7 @@ def _r2(x: np.ndarray, y: np.ndarray) -> float:
 
 def verdicts(runs: pd.DataFrame, tests: pd.DataFrame, study: EccentricStudy) -> pd.DataFrame:
     """E-1 (Sam et al.: null less injured) and E-2 (Palmisano et al.: injury rises with desmin
-    content and saturates), under each reading (docs/model.md E-1, E-2)."""
+    content and saturates), under each reading (E-1, E-2)."""
     p = study.protocol
     rows = []
     main = tests[(tests.damage_fraction == p.damage_fraction)]

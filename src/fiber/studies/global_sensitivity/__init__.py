@@ -1,6 +1,6 @@
 """Global sensitivity of the findings to every constant (SALib): factors, points, analysis, report.
 
-- :mod:`.factors`: the problem spec, which constants vary over which ranges (docs/model.md G-1);
+- :mod:`.factors`: the problem spec, which constants vary over which ranges (G-1);
 - :mod:`.evaluate`: one sample point, its runs, outputs and finding verdicts;
 - :mod:`.study`: :class:`GlobalStudy`, the design object (problem spec, sample, points and
   their files) the workflow and a notebook share;

@@ -18,10 +18,10 @@ a derived reading of ``fiber.studies.paper.validation.CHOICES`` (e.g. the myofib
 not a constant: :func:`point_overrides` sets the other factors first and then scales ``field``,
 to which the reading is proportional, until the reading has the sampled value. Sampling the
 readings over their plausible ranges keeps every point plausible as a whole, where sampling the
-constants they combine (p, m and lambda of Eq 3) mostly was not (docs/model.md G-1).
+constants they combine (p, m and lambda of Eq 3) mostly was not (G-1).
 
-Ranges are the plausible ranges of docs/model.md (P-1, P-2; ``meyer2010.PLAUSIBLE_RANGES``)
-unless the factor says otherwise; docs/model.md G-1 lists every factor with its reason.
+Ranges are the plausible ranges P-1 and P-2 (docs/reference/model/; ``meyer2010.PLAUSIBLE_RANGES``)
+unless the factor says otherwise; G-1 lists every factor with its reason.
 """
 
 from __future__ import annotations

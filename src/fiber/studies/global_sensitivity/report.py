@@ -173,7 +173,7 @@ def _calibration(cal: dict, checked: pd.DataFrame | None, default_point: dict | 
              f"Sampled: {cal['sampled_points']} simulated points, every factor inside its plausible range "
              f"({cal['failed_points']} more failed); {cal['plausible_points']} of them are plausible as a "
              "whole: every reading of `fiber.studies.paper.validation.CHOICES` (factors themselves) and every constant "
-             "they set in range, bar the two whose ranges are those readings' (docs/model.md G-6). "
+             "they set in range, bar the two whose ranges are those readings' (G-6). "
              f"Surrogate: thin-plate radial basis functions over the Sobol factors "
              f"({', '.join(f'`{f}`' for f in prop['factors'])}), fitted to all {prop['training_points']} "
              "simulated points; differential evolution minimises the summed distance of the target "
@@ -238,9 +238,9 @@ def to_markdown(morris_points: pd.DataFrame, morris: pd.DataFrame, selected: Seq
         "1/50/90 % desmin at the ECM, random and central, and exactly the ECM-interface links). "
         "Each point's verdicts are computed by `fiber.studies.paper.validation.findings`, as in `results/validation.md`, "
         "from that point's runs; findings 9-11 need other designs (Table 1, length-tension, mesh) and "
-        "are not judged here. Stress is the myofibril force (docs/model.md M-13).", "",
+        "are not judged here. Stress is the myofibril force (M-13).", "",
         "Regenerate with `snakemake -j2 --configfile config/global.yaml`; factors and their reasons: "
-        "docs/model.md G-1.", "",
+        "G-1.", "",
         "## Factors", "", *_factor_table(morris["factor"].unique()), "",
         f"## Screening (Morris): {n_m} points, {setup.get('trajectories', '?')} trajectories, "
         f"{setup.get('levels', '?')} levels", "",

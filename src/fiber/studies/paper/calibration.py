@@ -1,7 +1,7 @@
 """Calibration study: the desmin-null fixed-end stress deficit as a function of the open constants.
 
 The paper's headline (null ~20 % below wild type) depends on constants it leaves open
-(docs/model.md). This module sweeps each of them one at a time over its literature-plausible
+(docs/reference/model/). This module sweeps each of them one at a time over its literature-plausible
 range (and any pair on a grid), runs wild type and null of the same seeds at each point and
 reports the deficit ``1 - s_null / s_wt`` under both stress definitions (myofibril tendon
 force and total grip force, M-13). ``python -m fiber.studies.paper.calibration --out DIR`` writes
@@ -31,7 +31,7 @@ class OpenConstant:
     field: str
     values: tuple[float | str, ...]
     label: str
-    basis: str  # why this range (docs/model.md entry and source)
+    basis: str  # why this range (its model-reference entry and source)
     axis: Callable[[float], float] | None = None  # plotted quantity (e.g. the modulus a value implies)
     log: bool = False  # log-scaled x axis
 
@@ -41,7 +41,7 @@ def _ecm_modulus_for_sl_max(sl_max_um: float) -> float:
     return ecm_modulus_MPa(FixedEnd().sl_activation_um, Params.create(ecm_sl_max_um=sl_max_um))
 
 
-# Plausible ranges (docs/model.md M-n; sources there), around the default set.
+# Plausible ranges (M-n; sources there), around the default set.
 OPEN_CONSTANTS: tuple[OpenConstant, ...] = (
     OpenConstant("ecm_sl_max_um", (2.3, 2.45, 2.7, 3.0, 3.9, 5.0), "ECM modulus [MPa] (Hookean)",
                  "M-7: 743 kPa reached at SL_max, i.e. E = 16-0.6 MPa; literature 1-20 MPa",

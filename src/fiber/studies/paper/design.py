@@ -249,7 +249,7 @@ class Design:
                 params = fsens.perturb(base, name, d, self.sensitivity_change)
                 for s in self.seeds["sensitivity"]:
                     # one job per direction, every parameter: 20 runs of ~0.2 s made a job
-                    # whose start-up (~1.6 s) was a quarter of it (docs/pipeline.md)
+                    # whose start-up (~1.6 s) was a quarter of it
                     self._add("sensitivity", (name, d), s, fe, 1.0, "random", params,
                               {"study": "sensitivity", "parameter": name, "direction": d},
                               batch_keys=(1,))

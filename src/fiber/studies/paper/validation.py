@@ -4,7 +4,7 @@
 them under ``results/tables/``) and returns one row per check: finding, what the paper
 reports, this model's value (mean +- SD over seeds where it is a statistic), the tolerance
 and a verdict (``pass``, ``fail``, ``not run``). Findings about fixed-end stress are reported
-under both stress definitions (docs/model.md M-13). :func:`to_markdown` renders the table.
+under both stress definitions (M-13). :func:`to_markdown` renders the table.
 Tolerances are those of the fidelity issue; the report states them rather than hides them.
 """
 
@@ -312,7 +312,7 @@ CHOICES: tuple[Choice, ...] = (
            "basement membrane and sarcolemma moduli reported in the literature. Reading 743 kPa as "
            "the stress at the end of the passive stretch (5 um) gives 0.6 MPa, which is below this "
            "range as the paper says its value is, but cannot produce the paper's deficit "
-           "(docs/calibration.md)", "ecm_modulus_at_3um_MPa", "ecm_stress_at_slmax_kPa"),
+           "(docs/explanation/evidence/calibration.md)", "ecm_modulus_at_3um_MPa", "ecm_stress_at_slmax_kPa"),
     Choice("myofibril passive stress at SL 3 um (M-5)", "kPa",
            lambda p: passive_tension(ACTIVATION_SL_UM, p.passive_stress_at_m_kPa, p.passive_m_um,
                                      p.passive_lambda_um)[0],
@@ -348,10 +348,10 @@ def to_markdown(report: pd.DataFrame, title: str = "Validation against Meyer et 
              f"{counts.get('pass', 0)} pass, {counts.get('fail', 0)} fail, "
              f"{counts.get('not run', 0)} not run. Statistics: mean +- SD over seeds, Welch's t-test "
              "(alpha 0.05). Stress findings are given for the myofibril tendon force (the paper's "
-             "definition, docs/model.md M-13) and for the total grip force. The paper's stress must be "
+             "definition, M-13) and for the total grip force. The paper's stress must be "
              "the myofibril force: desmin forces are internal to the mesh, so the total grip force "
              "hardly depends on desmin, and the myofibril deficit is load that the myofibril tendons "
-             "take over from the ECM rows when desmin tethers them (docs/calibration.md).", "",
+             "take over from the ECM rows when desmin tethers them (docs/explanation/evidence/calibration.md).", "",
              "| id | finding | paper | this model | tolerance | verdict |", "|---|---|---|---|---|---|"]
     for r in report.itertuples(index=False):
         verdict = {"pass": "**pass**", "fail": "**FAIL**"}.get(r.verdict, r.verdict)
@@ -361,7 +361,7 @@ def to_markdown(report: pd.DataFrame, title: str = "Validation against Meyer et 
         p = _as_params(params)
         lines += ["", "## Parameter set", "",
                   f"All runs use one parameter set (ECM law `{p.ecm_model}`, myofibril section "
-                  f"`{p.myofibril_section}`, stress from the `{p.stress_force}` force; docs/model.md). "
+                  f"`{p.myofibril_section}`, stress from the `{p.stress_force}` force; docs/reference/model/). "
                   "Readings the paper leaves open, each against the range the literature makes "
                   "plausible:", "",
                   "| quantity | value | plausible | within | basis |", "|---|---|---|---|---|"]

@@ -6,7 +6,7 @@ fixed-end stress, the null deficit, the attenuation of every partial condition, 
 fixed-end stagger, with Welch's tests. Seeds are common random numbers (the same seed is the
 same fiber in every condition), so the deficit is also computed per seed.
 
-The verdicts (docs/model.md S-1..S-3) judge the Discussion's claims on these numbers:
+The verdicts (S-1..S-3) judge the Discussion's claims on these numbers:
 C1 the 3D bundle raises the desmin-mediated influence of the ECM (the 2D sheet is the
 conservative case); C2 with a larger array, random desmin approaches desmin placed away from
 the ECM; C3 at larger dimensions, the same result: more stagger and less stress for the null,
