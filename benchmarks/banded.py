@@ -14,7 +14,7 @@ microseconds per factor and the largest difference from the general loop's facto
 Measured here (10 x 200, bandwidth 12, 2,412 unknowns, the other core idle): general 180 us,
 cholesky 85 us, dpbtrf 84 us (its copy of the matrix included). Since each column is scaled by
 the reciprocal of its pivot (one division per column, the factor keeping 1 / L[j, j] in place of
-the diagonal; docs/model.md N-7), the factor is bit-identical to the general loop's and to
+the diagonal; N-7), the factor is bit-identical to the general loop's and to
 dpbtrf's, which scales the same way; before, with a division per band entry, cholesky took
 109 us and dpbtrf's factor differed from it by ~2e-13. dpbtrf is not used: the loop is as fast,
 and the compiled Newton loop would need a binding to scipy's Cython LAPACK to call it.
@@ -30,12 +30,15 @@ import argparse
 import json
 import os
 import statistics
+import sys
 import time
+from pathlib import Path
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
-
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # records.py, beside this script
 import numpy as np  # noqa: E402
 from numba import njit  # noqa: E402
+from records import add_record_option, write_record  # noqa: E402
 from scipy.linalg import lapack  # noqa: E402
 
 import fiber  # noqa: E402
@@ -110,7 +113,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--mesh", default="10x200", help="myofibrils x sarcomeres")
     ap.add_argument("--repeats", type=int, default=2000)
+    add_record_option(ap)
     args = ap.parse_args()
+    timings = []
     rows, sarcomeres = (int(v) for v in args.mesh.split("x"))
     ab0 = newton_matrix(rows, sarcomeres)
     reference = ab0.copy()
@@ -123,19 +128,23 @@ def main() -> None:
             out[:, 0] = 1.0 / out[:, 0]  # ours keeps 1 / L[j, j] in place of the diagonal
         else:
             fn(out)
-        print(json.dumps(dict(method=name, mesh=args.mesh, unknowns=ab0.shape[0],
-                              bandwidth=ab0.shape[1] - 1, us=round(_time(fn, ab0, args.repeats), 1),
-                              max_diff=float(np.abs(out - reference).max()))))
+        timings.append(dict(method=name, mesh=args.mesh, unknowns=ab0.shape[0],
+                         bandwidth=ab0.shape[1] - 1, us=round(_time(fn, ab0, args.repeats), 1),
+                         max_diff=float(np.abs(out - reference).max())))
+        print(json.dumps(timings[-1]))
     rhs = np.random.default_rng(1).normal(size=ab0.shape[0])
     expected = rhs.copy()
     _general_solve(reference, expected)
     for name, fn in (("solve (general)", _general_solve), ("solve", solve)):
         out = rhs.copy()
         fn(reference, out)
-        print(json.dumps(dict(method=name, mesh=args.mesh, unknowns=ab0.shape[0],
-                              bandwidth=ab0.shape[1] - 1,
-                              us=round(_time(lambda b, fn=fn: fn(reference, b), rhs, args.repeats), 1),
-                              max_diff=float(np.abs(out - expected).max()))))
+        timings.append(dict(method=name, mesh=args.mesh, unknowns=ab0.shape[0],
+                         bandwidth=ab0.shape[1] - 1,
+                         us=round(_time(lambda b, fn=fn: fn(reference, b), rhs, args.repeats), 1),
+                         max_diff=float(np.abs(out - expected).max())))
+        print(json.dumps(timings[-1]))
+    if args.record:
+        write_record("banded", args, timings)
 
 
 if __name__ == "__main__":

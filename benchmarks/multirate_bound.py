@@ -7,7 +7,7 @@
     python benchmarks/multirate_bound.py --mesh 4x20          # a small fiber, for a quick look
 
 On the descending limb the default integrator spends its steps on popping sarcomeres
-(docs/model.md N-3). A multirate scheme would step the few fast components with the small
+(N-3). A multirate scheme would step the few fast components with the small
 steps and the rest with larger ones. This script bounds what that could gain, from the
 single-rate run's own accepted steps, with no multirate code.
 
@@ -47,13 +47,15 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
 import time
 from collections import deque
 from pathlib import Path
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
-
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # records.py, beside this script
 import numpy as np  # noqa: E402
+from records import add_record_option, write_record  # noqa: E402
 
 import fiber  # noqa: E402
 from fiber.numerics.solvers import implicit  # noqa: E402
@@ -172,6 +174,7 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--placement", default="random", help="of a fraction: random | ecm | central")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out", type=Path, default=None)
+    add_record_option(ap)
     args = ap.parse_args(argv)
     protocol, params = _case(args)
     try:
@@ -210,7 +213,7 @@ def main(argv: list[str] | None = None) -> dict:
             and recorded.summary["n_steps"] == plain.summary["n_steps"])
     if not same or len(bounds) != 1:
         raise SystemExit("the recorded run differs from the unrecorded one, or its rows were stepped "
-                         "apart in groups (docs/model.md N-6; too few links): no bound")
+                         "apart in groups (N-6; too few links): no bound")
     result = {"case": (f"Morris point {args.morris_point}" if args.morris_point is not None
                        else f"default set, {args.mesh[0]} x {args.mesh[1]}, {args.sl_activation_um} um"),
               "desmin": args.desmin, "placement": args.placement, "seed": args.seed, "steps": plain.summary["n_steps"],
@@ -234,6 +237,8 @@ def main(argv: list[str] | None = None) -> dict:
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps(result, indent=1))
+    if args.record:
+        write_record("multirate_bound", args, result)
     return result
 
 
