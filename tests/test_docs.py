@@ -4,8 +4,9 @@ code, and its pages load in a browser without a console error or a missing image
 The build (`mkdocs build --strict`, mkdocs.yml) checks every internal link and anchor and runs
 the examples; it needs the docs extra (`pip install ".[docs]"`). The browser test drives
 Debian's chromium through its chromedriver (`apt-get install chromium chromium-driver`); both
-tests skip with the reason when what they need is missing. Set FIBER_DOCS_SCREENSHOTS to a
-folder to keep a screenshot of every page the browser test opens.
+tests skip with the reason when what they need is missing, except that the browser test fails
+where FIBER_DOCS_BROWSER_REQUIRED is set (.ci/run sets it after installing the browser). Set
+FIBER_DOCS_SCREENSHOTS to a folder to keep a screenshot of every page the browser test opens.
 """
 
 from __future__ import annotations
@@ -119,13 +120,14 @@ class _QuietHandler(http.server.SimpleHTTPRequestHandler):
 
 @pytest.fixture(scope="module")
 def browser(tmp_path_factory):
+    missing = pytest.fail if os.environ.get("FIBER_DOCS_BROWSER_REQUIRED") else pytest.skip
     chromium = shutil.which("chromium")
     driver_path = shutil.which("chromedriver")
     if chromium is None or driver_path is None:
-        pytest.skip("Debian's chromium and chromedriver are not installed: "
-                    "apt-get install chromium chromium-driver")
+        missing("Debian's chromium and chromedriver are not installed: "
+                "apt-get install chromium chromium-driver")
     if importlib.util.find_spec("selenium") is None:
-        pytest.skip('selenium is not installed: pip install ".[docs]"')
+        missing('selenium is not installed: pip install ".[docs]"')
     from selenium import webdriver
     from selenium.webdriver.chrome.service import Service
 
