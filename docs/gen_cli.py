@@ -9,7 +9,7 @@ import os
 
 import mkdocs_gen_files
 
-os.environ["COLUMNS"] = "100"  # argparse wraps the help text to the terminal's width
+os.environ["COLUMNS"] = "80"  # argparse wraps the help text to the terminal's width
 
 from fiber.cli import _parser  # noqa: E402
 
@@ -36,7 +36,7 @@ def _table(parser: argparse.ArgumentParser) -> str:
                 action.metavar, tuple) else " " + " ".join(action.metavar)
         if action.required and action.option_strings:
             default = "required"
-        elif action.default in (None, argparse.SUPPRESS) or action.nargs == 0:
+        elif action.default in (None, argparse.SUPPRESS, []) or action.nargs == 0:
             default = ""
         else:
             default = f"`{action.default}`"

@@ -15,7 +15,9 @@ from fiber.studies.batch import run_many
 from fiber.studies.paper import figures
 
 # the repository's config/ folder, from its root or any folder below it
-CONFIG = next(d / "config" for d in (Path.cwd(), *Path.cwd().parents) if (d / "config").is_dir())
+here = Path.cwd()
+CONFIG = next(d / "config" for d in (here, *here.parents) if (d / "config").is_dir())
+
 config = merged_config(CONFIG / "config.yaml", CONFIG / "smoke.yaml")
 config["model"] = {"n_myofibrils": 5, "n_sarcomeres": 50}
 config["passive"]["seeds"] = 3
@@ -26,18 +28,17 @@ tables = run_many(design.specs("passive"), progress=False)
 # %%
 # ## The stagger as the fiber lengthens
 #
-# Mean Z-disk stagger over seeds at each sampled mean sarcomere length: without desmin the
-# myofibrils slide against each other, with it they stay in register.
+# Mean Z-disk stagger over seeds at each sampled mean sarcomere length, and Welch's p of the
+# difference: without desmin the myofibrils slide against each other, with it they stay in
+# register.
 stats = tables["passive_stagger_stats"]
-print(stats[["mean_sl_um", "mean_wt", "mean_null", "p_value"]].iloc[::8]
-      .to_string(index=False, float_format="{:.3g}".format))
+columns = ["mean_sl_um", "mean_wt", "mean_null", "p_value"]
+print(stats[columns].iloc[::8].to_string(index=False, float_format="{:.3g}".format))
 
 # %%
 # ## The figure
 #
-# (A) mean stagger against mean SL, (B) the stagger of each Z-disk at the end of the stretch:
-# zero at the tendons, largest mid-fiber.
-fig = figures.fig4(stats, tables["passive_zdisk_stats"],
-                   style=config["figures"]["common"] | config["figures"]["fig4"])
-fig.set_size_inches(6.5, 2.8)
-fig.tight_layout()
+# (A) mean stagger against mean SL, (B) the stagger of each Z-disk at the end of the
+# stretch: zero at the tendons, largest mid-fiber.
+style = config["figures"]["common"] | config["figures"]["fig4"]
+fig = figures.fig4(stats, tables["passive_zdisk_stats"], style=style)

@@ -20,7 +20,9 @@ from fiber.studies.batch import run_many
 from fiber.studies.paper import figures
 
 # the repository's config/ folder, from its root or any folder below it
-CONFIG = next(d / "config" for d in (Path.cwd(), *Path.cwd().parents) if (d / "config").is_dir())
+here = Path.cwd()
+CONFIG = next(d / "config" for d in (here, *here.parents) if (d / "config").is_dir())
+
 config = merged_config(CONFIG / "config.yaml", CONFIG / "smoke.yaml")
 config["model"] = {"n_myofibrils": 5, "n_sarcomeres": 50}
 config["protocols"]["fixed_end"]["activation_duration_s"] = 1.0
@@ -28,24 +30,24 @@ config["fixed_end"]["seeds"] = 3
 config["desmin_study"].update(fractions=[0.01, 0.1, 0.5], seeds=3)
 design = Design(config)
 specs = design.specs("fixed-end", "desmin")
-print(f"{len(specs)} runs: wild type and null, 3 fractions x 3 placements, the ECM-interface links")
+print(len(specs), "runs")
 
 # %%
 # ## The runs
 #
 # `run_many` runs the specs in parallel and reduces each to the workflow's tidy tables. The
-# same specs under `snakemake` write the files `design.runs` names, bit for bit.
+# same specs under `snakemake` write the files `design.runs` names, bit for bit. The
+# attenuation is the share of the null's stress deficit the desmin restores (0 null, 1 wild
+# type).
 tables = run_many(specs, progress=False)
 summary = tables["desmin_summary"]
-# attenuation: the share of the null's stress deficit the desmin restores (0 null, 1 wild type)
-print(summary[["placement", "desmin_percent", "n", "mean_kPa", "sd_kPa", "attenuation"]]
-      .round(3).to_string(index=False))
+columns = ["placement", "desmin_percent", "mean_kPa", "sd_kPa", "attenuation"]
+print(summary[columns].round(3).to_string(index=False))
 
 # %%
 # ## The figure
 #
 # `figures.fig7` is the function the workflow's figure rule calls. 0 % is the desmin-null
 # fiber, 100 % the wild type; the star is exactly the links of the two ECM interfaces.
-fig = figures.fig7(summary, style=config["figures"]["common"] | config["figures"]["fig7"])
-fig.set_size_inches(5, 3.6)
-fig.tight_layout()
+style = config["figures"]["common"] | config["figures"]["fig7"]
+fig = figures.fig7(summary, style=style | {"width_in": 5.0, "height_in": 3.6})

@@ -85,11 +85,15 @@ def test_the_cli_page_shows_every_subcommand_and_option(site):
 
 def test_the_config_page_lists_every_key_of_the_schema(site):
     schema = yaml.safe_load((REPO / "workflow" / "schemas" / "config.schema.yaml").read_text())
-    text = _text(site / "reference" / "config" / "index.html")
+    html = (site / "reference" / "config" / "index.html").read_text(encoding="utf-8")
     for key, node in schema["properties"].items():
-        assert key in text
-        for child in node.get("properties", {}):
-            assert f"{key}.{child}" in text, f"config key {key}.{child} is not on the config page"
+        assert f"<code>{key}</code>" in html or f'id="{key}"' in html, f"config key {key}"
+        if "properties" not in node:
+            continue
+        # a block's keys are in its own section, named from the block
+        section = re.sub(r"<[^>]+>", "", html.split(f'id="{key}"', 1)[1].split("<h2", 1)[0])
+        for child in node["properties"]:
+            assert child in section, f"config key {key}.{child} is not on the config page"
 
 
 def test_the_examples_ran_and_drew_their_figures(site):
