@@ -16,7 +16,8 @@ from fiber.studies.paper import figures
 
 # the repository's config/ folder, from its root or any folder below it
 here = Path.cwd()
-CONFIG = next(d / "config" for d in (here, *here.parents) if (d / "config").is_dir())
+CONFIG = next(d / "config" for d in (here, *here.parents)
+              if (d / "config").is_dir())
 
 config = merged_config(CONFIG / "config.yaml", CONFIG / "smoke.yaml")
 config["model"] = {"n_myofibrils": 5, "n_sarcomeres": 50}
@@ -33,7 +34,8 @@ tables = run_many(design.specs("passive"), progress=False)
 # register.
 stats = tables["passive_stagger_stats"]
 columns = ["mean_sl_um", "mean_wt", "mean_null", "p_value"]
-print(stats[columns].iloc[::8].to_string(index=False, float_format="{:.3g}".format))
+every_8th = stats[columns].iloc[::8]
+print(every_8th.to_string(index=False, float_format="{:.3g}".format))
 
 # %%
 # ## The figure

@@ -21,7 +21,8 @@ from fiber.studies.paper import figures
 
 # the repository's config/ folder, from its root or any folder below it
 here = Path.cwd()
-CONFIG = next(d / "config" for d in (here, *here.parents) if (d / "config").is_dir())
+CONFIG = next(d / "config" for d in (here, *here.parents)
+              if (d / "config").is_dir())
 
 config = merged_config(CONFIG / "config.yaml", CONFIG / "smoke.yaml")
 config["model"] = {"n_myofibrils": 5, "n_sarcomeres": 50}
