@@ -14,9 +14,10 @@ memory (MB: its arrays, or the factor / hierarchy of a library reference) and th
 relative residual. Times are CPU seconds of this process (the machine may be shared).
 Methods:
 
-- ``pcg``: CG with the row-block (tridiagonal) preconditioner, :func:`fiber.numerics.linalg.sparse.pcg`;
-- ``mg``: CG with the V-cycle across the rows, :func:`fiber.numerics.linalg.multigrid.mgpcg`
-  (``mg2``: two smoothing sweeps; ``mgw9``: damping 0.9);
+- ``pcg``: :func:`fiber.numerics.linalg.cg.cg` with the row-block (tridiagonal) preconditioner,
+  :class:`fiber.numerics.linalg.sparse.RowBlocks`;
+- ``mg``: the same CG with the V-cycle across the rows,
+  :class:`fiber.numerics.linalg.multigrid.Hierarchy` (``mg2``: two smoothing sweeps; ``mgw9``: damping 0.9);
 - ``superlu``: scipy's sparse LU (COLAMD), a direct solve, up to ``--direct-max`` unknowns;
 - ``pyamg``: pyamg smoothed aggregation as CG preconditioner (if pyamg is importable; it is
   not a dependency: run with a Python that has it), up to ``--amg-max`` unknowns.
@@ -171,7 +172,7 @@ def _best(fn, reps):
 
 
 def bench(path: Path, methods, reps: int, direct_max: int, amg_max: int):
-    from fiber.numerics.linalg import multigrid, sparse
+    from fiber.numerics.linalg import cg, multigrid, sparse
 
     z = np.load(path)
     ab, lk, la, lb, nrow, b = z["ab"], z["lk"], z["la"], z["lb"], int(z["nrow"]), z["rhs"]
@@ -189,16 +190,18 @@ def bench(path: Path, methods, reps: int, direct_max: int, amg_max: int):
     # variables late is what is wanted (ruff B023 below)
     for m in methods:
         row = dict(base, method=m)
-        work = np.zeros((6, n))
+        work = np.zeros((4, n))
         if m == "pcg":
+            rows = sparse.row_blocks(n)
+
             def run():
                 x = b.copy()
-                return x, sparse.pcg(ab, lk, la, lb, nrow, x, work, 1e-6, 5000)  # noqa: B023
+                return x, cg.cg(ab, lk, la, lb, nrow, x, work, 1e-6, 5000, rows)[0]  # noqa: B023
             run()
-            t_setup, _ = _best(lambda: sparse.factor_rows(ab, nrow, work[0], work[1]), reps)  # noqa: B023
+            t_setup, _ = _best(lambda: sparse.factor_rows(ab, nrow, rows.d, rows.sub), reps)  # noqa: B023
             t_all, (x, it) = _best(run, reps)
             row.update(iterations=it, setup_s=t_setup, solve_s=t_all - t_setup,
-                       memory_mb=work.nbytes / 2**20)
+                       memory_mb=(work.nbytes + rows.d.nbytes + rows.sub.nbytes) / 2**20)
         elif m.startswith("mg"):
             opts = dict(mg=dict(), mg2=dict(sweeps=2), mgw9=dict(omega=0.9), mgw6=dict(omega=0.6),
                         mgc4=dict(coarsest_rows=4), mgc24=dict(coarsest_rows=24))[m]
@@ -206,7 +209,7 @@ def bench(path: Path, methods, reps: int, direct_max: int, amg_max: int):
 
             def run():
                 x = b.copy()
-                return x, multigrid.mgpcg(ab, lk, la, lb, nrow, x, work, 1e-6, 5000, H)  # noqa: B023
+                return x, cg.cg(ab, lk, la, lb, nrow, x, work, 1e-6, 5000, H)[0]  # noqa: B023
             run()
             t_setup, _ = _best(lambda: multigrid.setup(ab, lk, H), reps)  # noqa: B023
             t_all, (x, it) = _best(run, reps)

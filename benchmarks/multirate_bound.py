@@ -69,7 +69,8 @@ class Bound:
     def __init__(self, integrator):
         m = integrator.mesh
         self.nrow, self.n_elem, self.vmax = m.nrow, m.n_elem, m.vmax
-        self.atol, self.pop, self.h_max = integrator.atol, integrator.pop_factor, integrator.h_max
+        tol = integrator.tolerances
+        self.atol, self.pop, self.h_max = tol.atol_um, tol.pop_factor, tol.h_max_s
         self.integrator = integrator  # its stimulation is known once a phase starts
         self.hist = deque(maxlen=4)
         self.rows = {"nodes": [], "elements": []}

@@ -15,7 +15,7 @@ from fiber.cli import main
 from fiber.mesh import build, hexagonal_lattice, lattice_of, planar_lattice
 from fiber.mesh.lattice import v_order
 from fiber.model.desmin import planar_pair_distance
-from fiber.numerics.linalg import sparse
+from fiber.numerics.linalg import cg, sparse
 from fiber.numerics.solvers import make_integrator
 
 HEX7 = fiber.Params(geometry="hexagonal", n_myofibrils=7, n_sarcomeres=20)
@@ -227,7 +227,8 @@ def test_pcg_solves_the_structured_system():
     ab, lk, la, lb, dense = _random_structured(nrow, ncol, rng)
     b = rng.normal(size=nrow * ncol)
     x = b.copy()
-    it = sparse.pcg(ab, lk, la, lb, nrow, x, np.zeros((6, b.size)), 1e-12, 500)
+    it, _ = cg.cg(ab, lk, la, lb, nrow, x, np.zeros((4, b.size)), 1e-12, 500,
+                  sparse.row_blocks(b.size))
     assert 0 < it < 100
     assert np.allclose(x, np.linalg.solve(dense, b), rtol=1e-9, atol=1e-12)
     y = np.zeros_like(b)
@@ -239,7 +240,8 @@ def test_pcg_reports_an_indefinite_matrix():
     rng = np.random.default_rng(1)
     ab, lk, la, lb, _ = _random_structured(3, 10, rng)
     ab[7, 0] = -1.0
-    assert sparse.pcg(ab, lk, la, lb, 3, rng.normal(size=30), np.zeros((6, 30)), 1e-10, 100) == sparse.NOT_SPD
+    assert cg.cg(ab, lk, la, lb, 3, rng.normal(size=30), np.zeros((4, 30)), 1e-10, 100,
+                 sparse.row_blocks(30)) == (cg.NOT_SPD, 7)
 
 
 def test_cli_runs_a_hexagonal_fiber(tmp_path, capsys):

@@ -98,22 +98,28 @@ def _tiny_state(params=TINY, mean_sl_um=2.6):
 
 
 def _newton_once(mesh, x, x_hist, grips, lce_hist, lce, p_act_nN, solver="banded", tol=1e-8,
-                 contraction=None):
-    from fiber.numerics.solvers.implicit import _newton
-    n = x.size
-    from fiber.numerics.linalg import multigrid
-    if solver in ("pcg", "mg"):
-        levels = (multigrid.build(mesh.nrow, mesh.n_elem + 1, mesh.links.a, mesh.links.b,
-                                  coarsest_rows=1)
-                  if solver == "mg" else multigrid.empty())
-        lin = (np.zeros((n, 2)), np.zeros(mesh.links.a.size), np.zeros((6, n)), 1e-10, 500)
-    else:
-        levels = None
-        lin = (np.zeros((n, mesh.nrow + 1)), np.zeros(0), np.zeros((0, 0)), 0.0, 0)
-    return _newton(x, x_hist, grips, grips, lce_hist, lce, np.zeros(lce.size), 1e-3, p_act_nN,
-                   mesh, np.zeros(n),
-                   lin, levels, tol, 12, np.zeros(4, np.int64),
-                   np.zeros(1) if contraction is None else contraction)
+                 scalars=None):
+    """One Newton solve of _newton in place in x and lce; ``scalars`` carries the contraction
+    constant between calls (a fresh record knows none)."""
+    from fiber.numerics.solvers.implicit import (
+        STATS,
+        STEP_SCALARS,
+        Tolerances,
+        Trial,
+        _newton,
+        newton_system,
+    )
+    system, preconditioner = newton_system(mesh, solver)
+    if solver == "mg":  # the hierarchy all the way down to one row
+        from fiber.numerics.linalg import multigrid
+        preconditioner = multigrid.build(mesh.nrow, mesh.n_elem + 1, mesh.links.a, mesh.links.b,
+                                         coarsest_rows=1)
+    tolerances = Tolerances(atol_um=1.0, newton_tol_um=tol, max_newton=12, h_max_s=1.0,
+                            pop_factor=1.0, cg_rtol=1e-10, cg_max_iter=500)
+    trial = Trial(x, x_hist, lce, lce_hist, np.zeros(lce.size), grips, grips)
+    return _newton(trial, 1e-3, p_act_nN, tol, mesh, system, preconditioner, tolerances,
+                   np.zeros(1, STEP_SCALARS) if scalars is None else scalars,
+                   np.zeros(1, STATS))
 
 
 @pytest.mark.parametrize("solver", ["banded", "pcg", "mg"])
@@ -149,24 +155,24 @@ def test_newton_stops_after_one_update_only_when_its_contraction_predicts_conver
     solve, one update from a start near the solution is enough (the iteration that would only
     show it was small is spared) and leaves the state within the tolerance; from a start far
     off, or with c not yet measured, Newton iterates as before (docs/model.md N-3)."""
-    from fiber.numerics.solvers.implicit import CONVERGED
+    from fiber.numerics.solvers.implicit import CONVERGED, STEP_SCALARS
     mesh, x0, lce0, grips = _tiny_state()
     exact, lce_exact = x0.copy(), lce0.copy()
     assert _newton_once(mesh, exact, x0, grips, lce0.copy(), lce_exact, 50.0, tol=1e-13)[2] == CONVERGED
-    contraction = np.zeros(1)
+    scalars = np.zeros(1, STEP_SCALARS)
     far = x0.copy()  # the step moves the nodes by ~1e-3 um: far from the solution
     it, _, status = _newton_once(mesh, far, x0, grips, lce0.copy(), lce0.copy(), 50.0, tol=1e-6,
-                                 contraction=contraction)
-    assert status == CONVERGED and it >= 2 and contraction[0] > 0.0
+                                 scalars=scalars)
+    assert status == CONVERGED and it >= 2 and scalars[0]["contraction"] > 0.0
     x = x0.copy()  # still far: the measured contraction does not stop it early
     it, _, status = _newton_once(mesh, x, x0, grips, lce0.copy(), lce0.copy(), 50.0, tol=1e-6,
-                                 contraction=contraction.copy())
+                                 scalars=scalars.copy())
     assert status == CONVERGED and it >= 2 and np.abs(x - exact).max() < 1e-6
     near = exact + 1e-5 * np.random.default_rng(0).standard_normal(x0.size)  # |dx| ~ 2e-5 um
-    for c, iterations in ((contraction, 1), (np.zeros(1), 2)):
+    for c, iterations in ((scalars, 1), (np.zeros(1, STEP_SCALARS), 2)):
         x, lce = near.copy(), lce_exact.copy()
         it, _, status = _newton_once(mesh, x, x0, grips, lce0.copy(), lce, 50.0, tol=1e-6,
-                                     contraction=c)
+                                     scalars=c)
         assert status == CONVERGED and it == iterations
         assert np.abs(x - exact).max() < 1e-6 and np.abs(lce - lce_exact).max() < 1e-6
 
@@ -290,8 +296,9 @@ def test_multirate_bound_reads_the_error_the_step_control_tests(benchmark_script
 
     bound_cls = benchmark_script("multirate_bound").Bound
     h = 1e-3
-    integrator = SimpleNamespace(mesh=SimpleNamespace(nrow=1, n_elem=2, vmax=1e9), atol=1.0,
-                                 pop_factor=1.0, h_max=1.0, stimulation=lambda: (0.0, np.nan))
+    tolerances = SimpleNamespace(atol_um=1.0, pop_factor=1.0, h_max_s=1.0)
+    integrator = SimpleNamespace(mesh=SimpleNamespace(nrow=1, n_elem=2, vmax=1e9),
+                                 tolerances=tolerances, stimulation=lambda: (0.0, np.nan))
     bound = bound_cls(integrator)
     c = 0.75 / h ** 3
     for k in range(1, 6):

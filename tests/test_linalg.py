@@ -1,4 +1,5 @@
-"""The multigrid-preconditioned CG (fiber.numerics.linalg.multigrid) against direct solves (N-7).
+"""The CG solve (fiber.numerics.linalg.cg) with each preconditioner against scipy and direct
+solves, and the multigrid hierarchy (fiber.numerics.linalg.multigrid) (N-7).
 
 Random structured SPD systems (rows of tridiagonal chains, links between rows of a column)
 and a real Newton matrix of a small hexagonal bundle, the hierarchy's Galerkin operators
@@ -14,7 +15,7 @@ import scipy.sparse.linalg as spla
 import fiber
 from fiber.mesh import build, lattice_of
 from fiber.numerics.kernels import assemble_implicit
-from fiber.numerics.linalg import choose, multigrid, sparse
+from fiber.numerics.linalg import cg, choose, multigrid, sparse
 
 HEX19 = fiber.Params(geometry="hexagonal", n_myofibrils=19, n_sarcomeres=30)
 
@@ -55,11 +56,96 @@ def _csr(ab, lk, la, lb, nrow):
     return (sp.diags(ab[:, 0]) + up + up.T).tocsr()
 
 
+def _cg(ab, lk, la, lb, nrow, b, preconditioner, rtol=1e-12, max_iter=500):
+    """(solution, outcome, node) of cg.cg on a copy of b."""
+    x = b.copy()
+    outcome, node = cg.cg(ab, lk, la, lb, nrow, x, np.zeros((4, b.size)), rtol, max_iter,
+                          preconditioner)
+    return x, outcome, node
+
+
 def _solve(ab, lk, la, lb, nrow, b, rtol=1e-12, **opts):
     H = multigrid.build(nrow, ab.shape[0] // nrow, la, lb, **opts)
-    x = b.copy()
-    it = multigrid.mgpcg(ab, lk, la, lb, nrow, x, np.zeros((6, b.size)), rtol, 500, H)
+    x, it, _ = _cg(ab, lk, la, lb, nrow, b, H, rtol)
     return x, it, H
+
+
+def _scipy_preconditioner(name, ab, lk, la, lb, nrow):
+    """The preconditioner ``name`` of cg.cg, set up for the matrix, and the same as a scipy
+    operator applying it (the row blocks by scipy's own banded solve of each row)."""
+    import scipy.linalg as sla
+    n = ab.shape[0]
+    if name == "rows":
+        ncol = n // nrow
+        bands = []
+        for r in range(nrow):
+            rows = r + nrow * np.arange(ncol)
+            band = np.zeros((2, ncol))
+            band[0] = ab[rows, 0]
+            band[1, :-1] = ab[rows[:-1], 1]
+            bands.append((rows, band))
+
+        def apply(v):
+            z = np.empty(n)
+            for rows, band in bands:
+                z[rows] = sla.solveh_banded(band, v[rows], lower=True)
+            return z
+        return sparse.row_blocks(n), spla.LinearOperator((n, n), matvec=apply)
+    H = multigrid.build(nrow, n // nrow, la, lb, coarsest_rows=3)
+    assert multigrid.setup(ab, lk, H) == -1
+
+    def vcycle(v):
+        z = np.zeros(n)
+        multigrid.vcycle(H, np.array(v, float).ravel(), z)
+        return z
+    return H, spla.LinearOperator((n, n), matvec=vcycle)
+
+
+@pytest.mark.parametrize("name", ["rows", "vcycle"])
+@pytest.mark.parametrize("chain", [True, False])
+def test_cg_follows_scipy_cg_with_the_same_preconditioner(name, chain):
+    """Each preconditioner of the one CG loop: the iterations scipy's CG takes with the same
+    preconditioner (the row blocks rebuilt from scipy's banded solve) to the same relative
+    residual, and the solution of a direct solve."""
+    rng = np.random.default_rng(11 + chain)
+    nrow, ncol = 24, 30
+    ab, lk, la, lb = _structured(nrow, ncol, rng, chain, lateral=(1e2, 5e3))
+    b = rng.normal(size=nrow * ncol)
+    pre, operator = _scipy_preconditioner(name, ab, lk, la, lb, nrow)
+    M = _csr(ab, lk, la, lb, nrow)
+    counted = []
+    ref_cg, info = spla.cg(M, b, rtol=1e-8, atol=0.0, M=operator, maxiter=1000,
+                           callback=lambda xk: counted.append(1))
+    assert info == 0
+    x, it, node = _cg(ab, lk, la, lb, nrow, b, pre, rtol=1e-8, max_iter=1000)
+    assert node == -1 and abs(it - len(counted)) <= 1 and it > (1 if name == "vcycle" else 5)
+    ref = spla.spsolve(M.tocsc(), b)
+    scale = np.abs(ref).max()
+    assert np.allclose(x, ref_cg, rtol=0, atol=1e-6 * scale)
+    x, it, _ = _cg(ab, lk, la, lb, nrow, b, pre, rtol=1e-13, max_iter=1000)
+    assert it > 0 and np.allclose(x, ref, rtol=0, atol=1e-10 * scale)
+
+
+@pytest.mark.parametrize("name", ["rows", "vcycle"])
+def test_cg_reports_a_matrix_that_is_not_positive_definite(name):
+    """A negative pivot on row 2 of column 4: the preconditioner's factor finds it at its node
+    before any iteration; a matrix whose rows factor but which is indefinite through its links
+    is found by the curvature; too few iterations are reported as such."""
+    rng = np.random.default_rng(2)
+    nrow, ncol = 6, 8
+    ab, lk, la, lb = _structured(nrow, ncol, rng)
+    b = rng.normal(size=nrow * ncol)
+    pre, _ = _scipy_preconditioner(name, ab, lk, la, lb, nrow)
+    assert _cg(ab, lk, la, lb, nrow, b, pre, max_iter=1)[1:] == (cg.NOT_CONVERGED, -1)
+    bad = ab.copy()
+    bad[4 * nrow + 2, 0] = -1.0
+    assert _cg(bad, lk, la, lb, nrow, b, pre)[1:] == (cg.NOT_SPD, 4 * nrow + 2)
+    if name == "rows":  # rows positive definite, the whole not: links stronger than the rows
+        weak = ab.copy()
+        weak[:, 0] = np.abs(ab[:, 1]) + 1e-3
+        weak[nrow:, 0] += np.abs(ab[:-nrow, 1])
+        strong = -1e3 * np.abs(lk) - 1e4
+        assert _cg(weak, strong, la, lb, nrow, b, pre)[1:] == (cg.NOT_SPD, -1)
 
 
 @pytest.mark.parametrize("nrow, ncol, chain, coarsest", [
@@ -69,7 +155,7 @@ def _solve(ab, lk, la, lb, nrow, b, rtol=1e-12, **opts):
     (8, 30, False, 12),     # one level: the band solves it exactly
     (50, 20, False, 1),     # down to one row, solved by its tridiagonal
 ])
-def test_mgpcg_solves_random_structured_systems(nrow, ncol, chain, coarsest):
+def test_mg_cg_solves_random_structured_systems(nrow, ncol, chain, coarsest):
     rng = np.random.default_rng(nrow + ncol)
     ab, lk, la, lb = _structured(nrow, ncol, rng, chain)
     b = rng.normal(size=nrow * ncol)
@@ -80,7 +166,7 @@ def test_mgpcg_solves_random_structured_systems(nrow, ncol, chain, coarsest):
     assert np.allclose(x, ref, rtol=1e-8, atol=1e-10 * np.abs(ref).max())
 
 
-def test_mgpcg_beats_row_blocks_on_a_laterally_stiff_sheet():
+def test_mg_cg_beats_row_blocks_on_a_laterally_stiff_sheet():
     """Lateral links as stiff as the rows: the V-cycle's iterations stay few where the row
     blocks need about as many as the sheet has rows."""
     rng = np.random.default_rng(3)
@@ -88,8 +174,7 @@ def test_mgpcg_beats_row_blocks_on_a_laterally_stiff_sheet():
     ab, lk, la, lb = _structured(nrow, ncol, rng, chain=True, lateral=(1e3, 1e4), density=1.0)
     b = rng.normal(size=nrow * ncol)
     x_mg, it_mg, _ = _solve(ab, lk, la, lb, nrow, b, rtol=1e-6)
-    x = b.copy()
-    it_pcg = sparse.pcg(ab, lk, la, lb, nrow, x, np.zeros((6, b.size)), 1e-6, 5000)
+    x, it_pcg, _ = _cg(ab, lk, la, lb, nrow, b, sparse.row_blocks(b.size), 1e-6, 5000)
     assert it_mg < 20 < 2 * it_mg < it_pcg
     assert np.allclose(x_mg, x, rtol=0, atol=1e-4 * np.abs(x).max())
 
@@ -133,15 +218,12 @@ def test_vcycle_is_a_symmetric_positive_definite_preconditioner():
     assert np.linalg.eigvalsh((B + B.T) / 2).min() > 0
 
 
-def test_mgpcg_reports_an_indefinite_matrix():
+def test_mg_cg_reports_an_indefinite_matrix():
     rng = np.random.default_rng(1)
     ab, lk, la, lb = _structured(15, 10, rng)
     ab[37, 0] = -1.0
     H = multigrid.build(15, 10, la, lb, coarsest_rows=3)
-    work = np.zeros((6, 150))
-    assert multigrid.mgpcg(ab, lk, la, lb, 15, rng.normal(size=150), work, 1e-10, 100,
-                           H) == sparse.NOT_SPD
-    assert work[5, 0] == 37
+    assert _cg(ab, lk, la, lb, 15, rng.normal(size=150), H, 1e-10, 100)[1:] == (cg.NOT_SPD, 37)
 
 
 def _mesh_matrix(params, p_act):
@@ -160,16 +242,14 @@ def _mesh_matrix(params, p_act):
 
 
 @pytest.mark.parametrize("p_act", [0.0, 50.0])
-def test_mgpcg_solves_a_real_mesh_matrix(p_act):
+def test_mg_cg_solves_a_real_mesh_matrix(p_act):
     mesh, ab, lk, res = _mesh_matrix(HEX19, p_act)
     M = _csr(ab, lk, mesh.links.a, mesh.links.b, mesh.nrow)
     ref = spla.spsolve(M.tocsc(), res)
     H = multigrid.build(mesh.nrow, HEX19.n_sarcomeres + 1, mesh.links.a, mesh.links.b,
                         mesh.links.k, coarsest_rows=4)
     assert len(H.nrows) >= 2
-    x = res.copy()
-    it = multigrid.mgpcg(ab, lk, mesh.links.a, mesh.links.b, mesh.nrow, x,
-                         np.zeros((6, x.size)), 1e-12, 200, H)
+    x, it, _ = _cg(ab, lk, mesh.links.a, mesh.links.b, mesh.nrow, res, H, 1e-12, 200)
     assert 0 < it < 40
     assert np.allclose(x, ref, rtol=1e-8, atol=1e-10 * np.abs(ref).max())
 

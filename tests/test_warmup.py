@@ -30,15 +30,15 @@ CHECK = textwrap.dedent("""
 """) + CACHE_STATS
 
 
-# The banded warm-up compiles one specialization of the Newton loop and no sparse solver;
-# the full one adds the sparse specialization (pcg and mg).
+# The banded warm-up compiles one specialization of the Newton loop and no CG solve; the full
+# one adds one specialization each for CG with the row blocks (pcg) and with the V-cycle (mg).
 # It also records what else numba compiles on the way: no kernel may format an error message,
 # whose string code costs seconds of every cold compile (fiber.numerics.linalg.vectors.copy_into).
 WARM = textwrap.dedent("""
     import json, sys
     from numba.core import event
     import fiber.numerics.warmup as w
-    from fiber.numerics.linalg import multigrid
+    from fiber.numerics.linalg import cg
     from fiber.numerics.solvers import explicit, implicit
     compiled_by_numba = set()
     class Record(event.Listener):
@@ -50,7 +50,7 @@ WARM = textwrap.dedent("""
                 compiled_by_numba.add(f.__module__ + "." + f.__qualname__)
     event.register("numba:compile", Record())
     def compiled():
-        return [len(implicit._advance.overloads), len(multigrid.mgpcg.overloads),
+        return [len(implicit._advance.overloads), len(cg.cg.overloads),
                 len(explicit._steps.overloads)]
     w.compile_kernels(sparse=False, integrators=["default"])
     default_only = compiled()
@@ -83,7 +83,7 @@ def test_after_the_warmup_no_simulation_compiles(tmp_path):
     was written, and left out since it costs a second full compile)."""
     warm = _python(WARM, tmp_path)
     assert json.loads(warm) == {"default_only": [1, 0, 0], "banded_only": [1, 0, 1],
-                                "all": [2, 1, 1], "postprocessing": [], "string_code": []}
+                                "all": [3, 2, 1], "postprocessing": [], "string_code": []}
     after = json.loads(_python(CHECK, tmp_path))
     assert after["misses"] == {} and after["hits"] >= 5
 

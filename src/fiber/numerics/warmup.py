@@ -11,9 +11,9 @@ simulation (rule ``compile_kernels``), and every later job loads the cached mach
     python -m fiber.numerics.warmup --no-sparse          # not the sparse linear solvers (pcg, mg)
     python -m fiber.numerics.warmup --integrator default # only the default integrator's paths
 
-The default integrator's Newton loop is compiled once for the banded Cholesky and once for the
-sparse solvers, which only cross-sections beyond the band's rows use (``auto``,
-:func:`fiber.numerics.linalg.choose`): a design without them skips half the compile
+The default integrator's Newton loop is compiled once for the banded Cholesky and once for each
+sparse solver (pcg, mg), which only cross-sections beyond the band's rows use (``auto``,
+:func:`fiber.numerics.linalg.choose`): a design without them skips their compile
 (:func:`needs_sparse`). Likewise the paper scheme's step loop is compiled only for a design
 that runs it: the workflow names its config's ``integrator`` (the default integrator alone
 compiles in three quarters of the time both take).
@@ -33,8 +33,8 @@ from fiber.numerics.linalg import choose
 from fiber.numerics.solvers import make_integrator
 from fiber.numerics.stepping import step_phases
 
-# (integrator, options): each compiled path of the step loops. pcg and mg share the sparse
-# specialization of the Newton loop, but mg has its own setup kernels.
+# (integrator, options): each compiled path of the step loops. pcg and mg each have their own
+# specialization of the Newton loop (the preconditioner of its CG solve).
 CASES = (("default", {"linear_solver": "banded"}), ("paper", {}))
 SPARSE_CASES = (("default", {"linear_solver": "pcg"}), ("default", {"linear_solver": "mg"}))
 INTEGRATOR_NAMES = tuple(dict.fromkeys(name for name, _ in CASES))  # what --integrator accepts

@@ -3,13 +3,15 @@
 - :mod:`.banded`: the band of half-width ``nrow`` and an in-place Cholesky; cost
   ``n nrow^2 / 2`` per factor, so it wins while the cross-section has few rows.
 - :mod:`.sparse`: only the couplings the mesh has (each node's diagonal, its longitudinal
-  neighbour and the desmin links), solved by conjugate gradients preconditioned with one
-  tridiagonal solve per row; cost ``O(n)`` per iteration, for fibers of many rows.
-- :mod:`.multigrid`: the same storage and CG, preconditioned by a V-cycle that coarsens
-  across the rows (aggregates of neighbouring rows, row solves as smoother); 6-16 iterations
+  neighbour and the desmin links), and the row-block preconditioner (one tridiagonal solve per
+  row, linear solver ``pcg``); cost ``O(n)`` per CG iteration, for fibers of many rows.
+- :mod:`.multigrid`: a V-cycle that coarsens across the rows (aggregates of neighbouring
+  rows, row solves as smoother), the preconditioner of linear solver ``mg``; 6-16 iterations
   whatever the cross-section, where the row blocks need up to ~ the rows across (780 on a
   100-row sheet). As fast as ``pcg`` from 85 rows on and much faster beyond, so ``auto``
   takes it above the band's range; ``pcg`` stays available.
+- :mod:`.cg`: the one conjugate gradient loop of both, its preconditioner chosen by the type
+  of the bundle it is given, when numba compiles it.
 
 :mod:`.vectors` holds the copy the compiled loops share. :func:`choose` picks a solver by size
 (docs/model.md N-7).

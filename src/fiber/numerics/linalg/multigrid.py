@@ -1,4 +1,4 @@
-"""CG preconditioned by a multigrid V-cycle across the rows (compiled), for large cross-sections.
+"""A multigrid V-cycle across the rows (compiled): the CG preconditioner for large cross-sections.
 
 Why: the row-block preconditioner of :mod:`.sparse` solves every row exactly but moves
 information between rows only one desmin link per CG iteration. Once the passive stiffness
@@ -17,14 +17,15 @@ which has the same storage as the fine matrix (per coarse row a diagonal and a l
 coupling, plus coarse links between coarse rows of the same column; links inside an
 aggregate fold into the diagonal). Coarsening stops at a few rows, solved by the banded
 Cholesky of :mod:`.banded`. The V-cycle (one damped-Jacobi sweep before and after) is
-symmetric positive definite, so it preconditions CG.
+symmetric positive definite, so it preconditions CG (:func:`fiber.numerics.linalg.cg.cg`
+with a :class:`Hierarchy` as its preconditioner).
 
 Cost: the hierarchy's structure (aggregates, coarse link lists and the map of every link to
 its coarse link) is built once per mesh in numpy (:func:`build`); per Newton iteration the
 Galerkin products and the row factors of all levels are recomputed in ``O(n)``
 (:func:`setup`, about two matrix-vector products); a V-cycle costs about
 ``(1 + 1/c + ...) x`` (c the coarsening ratio) two matrix-vector products and two row solves,
-i.e. two to three PCG iterations of :mod:`.sparse`. Memory is ``O(n)``: about
+i.e. two to three CG iterations with the row blocks of :mod:`.sparse`. Memory is ``O(n)``: about
 ``12 n (1 + 1/c + ...)`` floats plus the coarse link lists.
 """
 
@@ -36,7 +37,6 @@ import numpy as np
 from numba import njit
 
 from fiber.numerics.linalg.banded import cholesky, solve
-from fiber.numerics.linalg.sparse import NOT_CONVERGED, NOT_SPD
 from fiber.numerics.linalg.vectors import copy_into
 
 _JIT = dict(cache=True, nogil=True)
@@ -156,14 +156,6 @@ def build(nrow: int, ncol: int, la: np.ndarray, lb: np.ndarray, weight: np.ndarr
         d=np.zeros(n_tot), sub=np.zeros(n_tot), cb=np.zeros((last, int(nrows_a[-1]) + 1)),
         x=np.zeros(n_tot), rhs=np.zeros(n_tot), tmp=np.zeros(n_tot),
         par=np.array([omega, float(sweeps)]))
-
-
-def empty() -> Hierarchy:
-    """A hierarchy of no levels: the placeholder of the other solvers' ``lin`` tuple."""
-    z, zi = np.zeros(0), np.zeros(0, np.int64)
-    return Hierarchy(nrows=zi, noff=zi, loff=zi, roff=zi, la=zi, lb=zi, rmap=zi, lmap=zi, perm=zi,
-                     ab=np.zeros((0, 2)), lk=z, d=z, sub=z, cb=np.zeros((0, 1)), x=z, rhs=z,
-                     tmp=z, par=np.zeros(2))
 
 
 @njit(**_JIT)
@@ -371,60 +363,3 @@ def vcycle(H, r, z):
         for _ in range(sweeps):
             _residual(ab, lk, la, lb, nr, b, x, t)
             _solve(H.d[s:e], H.sub[s:e], nr, t, x)
-
-
-@njit(**_JIT)
-def mgpcg(ab, lk, la, lb, nrow, b, work, rtol, max_iter, H):
-    """Solve M x = b in place in ``b`` by CG preconditioned with :func:`vcycle`.
-
-    Same contract as :func:`fiber.numerics.linalg.sparse.pcg` (``work`` (6, n) scratch, returns the
-    iterations, ``NOT_SPD`` or ``NOT_CONVERGED``, ``work[5, 0]`` the failing node). The
-    products use the hierarchy's sorted copy of the links (``la``, ``lb`` are the mesh's,
-    in the order of ``lk``)."""
-    n = b.shape[0]
-    r, z, p, q = work[2], work[3], work[4], work[5]
-    bad = setup(ab, lk, H)
-    if bad >= 0:
-        q[0] = bad
-        return NOT_SPD
-    m = lk.shape[0]
-    sk, sa, sb = H.lk[:m], H.la[:m], H.lb[:m]
-    bnorm = 0.0
-    for i in range(n):
-        r[i] = b[i]
-        bnorm += b[i] * b[i]
-        b[i] = 0.0
-    if bnorm == 0.0:
-        return 0
-    target = rtol * rtol * bnorm
-    vcycle(H, r, z)
-    rz = 0.0
-    for i in range(n):
-        p[i] = z[i]
-        rz += r[i] * z[i]
-    for it in range(1, max_iter + 1):
-        matvec(ab, sk, sa, sb, nrow, p, q)
-        pq = 0.0
-        for i in range(n):
-            pq += p[i] * q[i]
-        if not pq > 0.0:
-            q[0] = -1
-            return NOT_SPD
-        alpha = rz / pq
-        rr = 0.0
-        for i in range(n):
-            b[i] += alpha * p[i]
-            r[i] -= alpha * q[i]
-            rr += r[i] * r[i]
-        if rr <= target:
-            return it
-        vcycle(H, r, z)
-        rz_new = 0.0
-        for i in range(n):
-            rz_new += r[i] * z[i]
-        beta = rz_new / rz
-        rz = rz_new
-        for i in range(n):
-            p[i] = z[i] + beta * p[i]
-    q[0] = -1
-    return NOT_CONVERGED

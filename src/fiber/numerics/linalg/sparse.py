@@ -1,4 +1,4 @@
-"""The nodal matrix stored as the mesh's couplings only, and its PCG solve (compiled).
+"""The nodal matrix stored as the mesh's couplings only, and its row-block preconditioner.
 
 The matrix ``M = A/h + K`` of a mesh couples a node to its two longitudinal neighbours (the
 body elements of its row, ``nrow`` apart in the flat index) and, through desmin, to nodes of
@@ -8,19 +8,30 @@ other rows. Storage: ``ab[i, 0] = M[i, i]``, ``ab[i, 1] = M[i, i + nrow]`` and
 Series elements are orders of magnitude stiffer than a desmin link, so the rows are nearly
 independent chains: conjugate gradients preconditioned by the exact solve of every row's
 tridiagonal part (block Jacobi with one block per row, exact without desmin) converges in a
-few iterations (docs/model.md N-7).
+few iterations (docs/model.md N-7). The CG loop is :func:`fiber.numerics.linalg.cg.cg`.
 """
 
 from __future__ import annotations
 
-from numba import njit
+from typing import NamedTuple
 
-from fiber.numerics.linalg.vectors import copy_into
+import numpy as np
+from numba import njit
 
 _JIT = dict(cache=True, nogil=True)
 
-# pcg's outcome besides an iteration count >= 0
-NOT_SPD, NOT_CONVERGED = -1, -2
+
+class RowBlocks(NamedTuple):
+    """The row-block preconditioner: the LDL^T factor of every row's tridiagonal part
+    (:func:`factor_rows`), recomputed for each matrix."""
+
+    d: np.ndarray    # float (n,) pivots
+    sub: np.ndarray  # float (n,) subdiagonal of the unit lower factor
+
+
+def row_blocks(n: int) -> RowBlocks:
+    """Storage of the row blocks for ``n`` unknowns."""
+    return RowBlocks(d=np.zeros(n), sub=np.zeros(n))
 
 
 @njit(**_JIT)
@@ -83,62 +94,3 @@ def solve_rows(d, sub, nrow, z):
         z[i] /= d[i]
     for i in range(n - nrow - 1, -1, -1):
         z[i] -= sub[i + nrow] * z[i + nrow]
-
-
-@njit(**_JIT)
-def pcg(ab, lk, la, lb, nrow, b, work, rtol, max_iter):
-    """Solve M x = b in place in ``b`` by preconditioned conjugate gradients.
-
-    ``work`` is (6, n) scratch. Stops when ``||r||_2 <= rtol ||b||_2``. Returns the
-    iterations used, ``NOT_SPD`` (a pivot or curvature <= 0: M is not positive definite,
-    as the banded Cholesky would find) or ``NOT_CONVERGED``; ``work[5, 0]`` then holds the
-    failing node, if any.
-    """
-    n = b.shape[0]
-    d, sub, r, z, p, q = work[0], work[1], work[2], work[3], work[4], work[5]
-    bad = factor_rows(ab, nrow, d, sub)
-    if bad >= 0:
-        q[0] = bad
-        return NOT_SPD
-    bnorm = 0.0
-    for i in range(n):
-        r[i] = b[i]
-        bnorm += b[i] * b[i]
-        b[i] = 0.0
-    if bnorm == 0.0:
-        return 0
-    target = rtol * rtol * bnorm
-    copy_into(r, z)
-    solve_rows(d, sub, nrow, z)
-    rz = 0.0
-    for i in range(n):
-        p[i] = z[i]
-        rz += r[i] * z[i]
-    for it in range(1, max_iter + 1):
-        matvec(ab, lk, la, lb, nrow, p, q)
-        pq = 0.0
-        for i in range(n):
-            pq += p[i] * q[i]
-        if not pq > 0.0:
-            q[0] = -1
-            return NOT_SPD
-        alpha = rz / pq
-        rr = 0.0
-        for i in range(n):
-            b[i] += alpha * p[i]
-            r[i] -= alpha * q[i]
-            rr += r[i] * r[i]
-        if rr <= target:
-            return it
-        for i in range(n):
-            z[i] = r[i]
-        solve_rows(d, sub, nrow, z)
-        rz_new = 0.0
-        for i in range(n):
-            rz_new += r[i] * z[i]
-        beta = rz_new / rz
-        rz = rz_new
-        for i in range(n):
-            p[i] = z[i] + beta * p[i]
-    q[0] = -1
-    return NOT_CONVERGED

@@ -8,13 +8,23 @@ Each step solves ``A (x - x_hist)/h_eff = F(x)`` (BDF2 written as a backward-Eul
 equation) by Newton's method. Every CE is condensed out: for a trial x its length follows
 from a local scalar solve of its force-velocity law against its SE, and its consistent
 tangent enters the nodal matrix ``A/h_eff + K``, which is SPD and banded (bandwidth = rows per
-column) and is factored by a compiled banded Cholesky. The local truncation error is
-estimated from divided differences of the step history (docs/model.md N-3).
+column) and is factored by a compiled banded Cholesky, or solved by conjugate gradients in the
+mesh's sparse storage (:mod:`fiber.numerics.linalg`). The local truncation error is estimated
+from divided differences of the step history (docs/model.md N-3).
+
+The compiled step loop :func:`_advance` takes its inputs in bundles, as the kernels take the
+mesh (:class:`fiber.mesh.Mesh`): the step history and the scalars carried from call to call
+(:class:`StepState`, the scalars a record of :data:`STEP_SCALARS`), the error bounds
+(:class:`Tolerances`), the grips and stimulation of the phase (:class:`Drive`), and the Newton
+system (:class:`NewtonSystem`) with the preconditioner of its CG solve, whose type (None for
+the banded Cholesky) numba reads when it compiles the loop. What a call did is counted in a
+record of :data:`STATS`.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -23,15 +33,14 @@ from fiber.errors import ParameterError
 from fiber.numerics.kernels import (
     advance_contractile,
     assemble_implicit,
-    drive,
     first_bad_contractile,
     first_bad_length,
     first_non_finite,
 )
-from fiber.numerics.linalg import choose, multigrid
+from fiber.numerics.kernels import drive as drive_at
+from fiber.numerics.linalg import cg as conjugate_gradients
+from fiber.numerics.linalg import choose, multigrid, sparse
 from fiber.numerics.linalg.banded import cholesky, solve
-from fiber.numerics.linalg.sparse import NOT_SPD as PCG_NOT_SPD
-from fiber.numerics.linalg.sparse import pcg
 from fiber.numerics.linalg.vectors import copy_into
 from fiber.numerics.solvers.base import MAX_LENGTH_UM, MIN_LENGTH_UM, Integrator
 
@@ -43,7 +52,7 @@ CONTRACTION_MARGIN = 4.0  # on Newton's predicted error (the next solve's c may 
 # ERROR_TOO_LARGE is the other reason to reject an attempt.
 CONVERGED, BAD_FORCE, NOT_SPD, BAD_UPDATE, NO_CONVERGENCE, BAD_CE, ERROR_TOO_LARGE, NO_PCG = range(8)
 _FAILURE = {
-    NO_PCG: "linear solve (PCG) not converged",
+    NO_PCG: "linear solve (CG) not converged",
     BAD_FORCE: "non-finite nodal force",
     NOT_SPD: "tangent matrix not positive definite",
     BAD_UPDATE: "non-finite Newton update",
@@ -55,13 +64,107 @@ _FAILURE = {
 DONE, UNDERFLOW, BAD_STATE = range(3)
 
 
+class Tolerances(NamedTuple):
+    """The bounds the step loop works to (:class:`ImplicitIntegrator`'s options)."""
+
+    atol_um: float        # estimated local error of every node position and CE length
+    newton_tol_um: float  # error left after Newton's last update
+    max_newton: int       # Newton iterations per step attempt
+    h_max_s: float        # largest step
+    pop_factor: float     # multiplies atol_um and newton_tol_um while a sarcomere pops
+    cg_rtol: float        # relative residual of a CG solve (sparse solvers only)
+    cg_max_iter: int      # CG iterations per solve (sparse solvers only)
+
+
+class Drive(NamedTuple):
+    """The grips' motion and the stimulation of the current phase."""
+
+    grips0_um: np.ndarray               # (2,) grip positions at t0_s
+    grip_velocity_um_per_s: np.ndarray  # (2,)
+    t0_s: float                         # start of the phase
+    t_on_s: float                       # stimulation onset (NaN: none)
+    t_off_s: float                      # stimulation end (NaN: still stimulated)
+
+
+# The scalars the step loop carries from call to call, as a one-element record array: numba
+# writes a record's fields in place, not a NamedTuple's.
+STEP_SCALARS = np.dtype([
+    ("n_points", np.int64),       # accepted steps in the history (1 to 3)
+    ("h_s", np.float64),          # the next step size
+    ("contraction", np.float64),  # Newton's quadratic contraction constant (0: not known)
+    ("popping", np.bool_),        # over the last accepted step an active CE outran Vmax
+])
+
+# What one call of the step loop did, and the attempt that stopped it if it failed.
+STATS = np.dtype([
+    ("steps", np.int64),              # accepted
+    ("rejected", np.int64),
+    ("newton_iterations", np.int64),
+    ("linear_iterations", np.int64),  # CG iterations (sparse solvers)
+    ("popping_steps", np.int64),      # accepted at the pop tolerances
+    ("fail_t_s", np.float64),         # time of the attempt that failed
+    ("fail_node", np.int64),          # flat index of the node where it failed
+    ("fail_reason", np.int64),        # key of _FAILURE (0: a state out of bounds)
+])
+
+
+class StepState(NamedTuple):
+    """The last accepted steps (oldest first, at most 3) and the carried scalars, updated in
+    place by :func:`_advance`."""
+
+    t_s: np.ndarray       # (3,) times
+    x_um: np.ndarray      # (3, nodes) positions
+    lce_um: np.ndarray    # (3, CEs) CE lengths
+    velocity: np.ndarray  # (nodes,) um/s over the newest step
+    scalars: np.ndarray   # (1,) of STEP_SCALARS
+
+
+class NewtonSystem(NamedTuple):
+    """The matrix ``A/h + K`` of a Newton iteration (band storage, or ``ab`` and ``lk`` in
+    the storage of :mod:`fiber.numerics.linalg.sparse`), its right-hand side ``res`` (the nodal
+    forces, then the update) and the CG vectors ``work`` (4 x nodes; empty for the band)."""
+
+    ab: np.ndarray
+    lk: np.ndarray
+    res: np.ndarray
+    work: np.ndarray
+
+
+class Trial(NamedTuple):
+    """What one Newton solve works on: the trial positions, CE lengths and their slopes
+    dLce/dL (updated in place), and the BDF combination of the history and the grips."""
+
+    x: np.ndarray
+    x_hist: np.ndarray
+    lce: np.ndarray
+    lce_hist: np.ndarray
+    dlce: np.ndarray
+    grips: np.ndarray
+    grips_hist: np.ndarray
+
+
+def newton_system(mesh, linear_solver: str):
+    """The :class:`NewtonSystem` of ``linear_solver`` (``banded``, ``pcg`` or ``mg``) on
+    ``mesh``, and its CG preconditioner (None for the banded Cholesky)."""
+    n = mesh.nrow * (mesh.n_elem + 1)
+    if linear_solver == "banded":
+        return NewtonSystem(np.zeros((n, mesh.nrow + 1)), np.zeros(0), np.zeros(n),
+                            np.zeros((0, 0))), None
+    system = NewtonSystem(np.zeros((n, 2)), np.zeros(mesh.links.a.size), np.zeros(n),
+                          np.zeros((4, n)))
+    if linear_solver == "mg":
+        return system, multigrid.build(mesh.nrow, mesh.n_elem + 1, mesh.links.a, mesh.links.b,
+                                       mesh.links.k)
+    return system, sparse.row_blocks(n)
+
+
 @njit(cache=True, nogil=True)
-def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, dlce, h, p_act, mesh, res, lin, levels,
-            tol, max_iter, stats, contraction):
-    """Solve one implicit step in place (``lin``: the linear solver's arrays; ``levels``: None
-    for the banded Cholesky, else the multigrid hierarchy of the sparse solvers, empty for
-    ``pcg``). ``levels is None`` is decided when numba compiles: the banded specialization
-    holds no sparse solver, which halves its compile time.
+def _newton(trial, h, p_act, tol_um, mesh, system, preconditioner, tolerances, scalars, stats):
+    """Solve one implicit step of effective size ``h`` in place in ``trial`` to ``tol_um``,
+    with at most ``tolerances.max_newton`` iterations. Each iteration's linear solve is the
+    banded Cholesky if ``preconditioner`` is None, else CG with that preconditioner
+    (:func:`fiber.numerics.linalg.cg.cg`), decided when numba compiles: each specialization
+    holds one solver (the banded one no sparse code, which halves its compile time).
 
     Returns ``(iterations, node, status)``: iterations used (negative on failure), the flat
     index of the node where it failed (or of the largest update of the last iteration) and
@@ -69,37 +172,41 @@ def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, dlce, h, p_act, mesh, r
     nodal force, update and CE length is finite: a NaN compares false with everything, so a
     bare ``max`` of the updates would let it pass as a zero update (docs/model.md N-4).
 
-    Converged means the error left after the last update is below ``tol``: either that update
-    was (the error then is far smaller still), or Newton's quadratic contraction predicts it,
-    ``c |dx|^2 < tol``, with ``c = |dx_k| / |dx_{k-1}|^2`` from the last two successive updates
-    of any solve, kept in ``contraction[0]`` (0: not known yet, or after a solve that did not
-    converge). That spares the
-    iteration whose only purpose is to show the previous one was small (docs/model.md N-3).
+    Converged means the error left after the last update is below ``tol_um``: either that
+    update was (the error then is far smaller still), or Newton's quadratic contraction
+    predicts it, ``c |dx|^2 < tol_um``, with ``c = |dx_k| / |dx_{k-1}|^2`` from the last two
+    successive updates of any solve, kept in ``scalars[0].contraction`` (0: not known yet, or
+    after a solve that did not converge). That spares the iteration whose only purpose is to
+    show the previous one was small (docs/model.md N-3). CG iterations are added to
+    ``stats[0].linear_iterations``.
     """
+    # the bundles' arrays as locals: the loops below would otherwise take and drop a reference
+    # at every access (see fiber.numerics.kernels.assemble_implicit)
+    x, x_hist, lce, lce_hist, dlce, grips, grips_hist = trial
+    ab, lk, res, work = system
+    carried = scalars[0]
+    max_iter = tolerances.max_newton
     worst = 0
     previous = 0.0
     for it in range(1, max_iter + 1):
-        ab, lk, work, rtol, max_cg = lin
         assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab, lk,
-                          levels is not None, dlce)
+                          preconditioner is not None, dlce)
         bad = first_non_finite(res)
         if bad >= 0:
             return -it, bad, BAD_FORCE
-        if levels is None:
+        if preconditioner is None:
             bad = cholesky(ab)
             if bad >= 0:
                 return -it, bad, NOT_SPD
             solve(ab, res)
         else:
-            if levels.nrows.shape[0]:
-                cg = multigrid.mgpcg(ab, lk, mesh.links.a, mesh.links.b, mesh.nrow, res, work,
-                                     rtol, max_cg, levels)
-            else:
-                cg = pcg(ab, lk, mesh.links.a, mesh.links.b, mesh.nrow, res, work, rtol, max_cg)
+            cg, node = conjugate_gradients.cg(ab, lk, mesh.links.a, mesh.links.b, mesh.nrow, res,
+                                              work, tolerances.cg_rtol, tolerances.cg_max_iter,
+                                              preconditioner)
             if cg < 0:
-                node = max(0, int(work[5, 0]))
-                return -it, node, NOT_SPD if cg == PCG_NOT_SPD else NO_PCG
-            stats[3] += cg
+                reason = NOT_SPD if cg == conjugate_gradients.NOT_SPD else NO_PCG
+                return -it, max(0, node), reason
+            stats[0].linear_iterations += cg
         bad = first_non_finite(res)
         if bad >= 0:
             return -it, bad, BAD_UPDATE
@@ -110,9 +217,9 @@ def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, dlce, h, p_act, mesh, r
                 step = abs(res[i])
                 worst = i
         if it > 1 and previous > 0.0:
-            contraction[0] = step / (previous * previous)
-        converged = step < tol or (contraction[0] > 0.0
-                                   and CONTRACTION_MARGIN * contraction[0] * step * step < tol)
+            carried.contraction = step / (previous * previous)
+        c = carried.contraction
+        converged = step < tol_um or (c > 0.0 and CONTRACTION_MARGIN * c * step * step < tol_um)
         previous = step
         if converged:
             advance_contractile(res, dlce, mesh, lce)  # res holds the last update
@@ -120,9 +227,8 @@ def _newton(x, x_hist, grips, grips_hist, lce_hist, lce, dlce, h, p_act, mesh, r
             if bad >= 0:
                 return -it, bad, BAD_CE
             return it, worst, CONVERGED
-    contraction[0] = 0.0  # the contraction measured in the last steps did not hold
+    carried.contraction = 0.0  # the contraction measured in the last steps did not hold
     return -max_iter, worst, NO_CONVERGENCE
-
 
 @njit(cache=True, nogil=True)
 def _lagrange(ts, n, t, w, dw):
@@ -201,23 +307,28 @@ def _ce_node(q, mesh):
 
 
 @njit(cache=True, nogil=True)
-def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newton, grips0, gv,
-             t0, t_on, t_off, mesh, vel, res, lin, levels, stats, fail, contraction, pop_factor,
-             popping):
+def _advance(state, stats, t_stop, exact, tolerances, drive, mesh, system, preconditioner):
     """Adaptive steps from the newest history point until ``t_stop``, compiled end to end.
 
-    The history ``(ht, hx, hl)[:nh]`` (oldest first, at most 3 points) holds the last accepted
-    times, positions and CE lengths and is updated in place. With ``exact`` the steps end
-    exactly at ``t_stop`` (a phase end), otherwise at the first step past it (a sample time,
-    read by dense output). ``stats`` counts steps, rejections, Newton and PCG iterations and
-    steps at the tighter tolerances of a pop;
-    ``t_on``/``t_off`` bound the stimulation (:func:`~fiber.numerics.kernels.drive`, NaN for none).
-    Returns ``(nh, h, code)``: ``DONE``, or ``UNDERFLOW`` /
-    ``BAD_STATE`` with ``fail = (time, node, reason)`` of the attempt that stops the run.
-    While a sarcomere pops (``popping[0]``: over the last accepted step some active CE
-    lengthened faster than Vmax) both tolerances are multiplied by ``pop_factor``
-    (docs/model.md N-3).
+    ``state`` (:class:`StepState`) holds the last accepted steps and is updated in place. With
+    ``exact`` the steps end exactly at ``t_stop`` (a phase end), otherwise at the first step
+    past it (a sample time, read by dense output). ``stats[0]`` (:data:`STATS`) counts what
+    the call did; ``drive`` (:class:`Drive`) gives the grips and the stimulation
+    (:func:`~fiber.numerics.kernels.drive`); ``system`` and ``preconditioner`` are the Newton
+    solve's (:func:`_newton`). Returns ``DONE``, or ``UNDERFLOW`` / ``BAD_STATE`` with the
+    ``fail_*`` fields of ``stats[0]`` set for the attempt that stops the run.
+    While a sarcomere pops (``state.scalars[0].popping``: over the last accepted step some
+    active CE lengthened faster than Vmax) both tolerances are multiplied by
+    ``tolerances.pop_factor`` (docs/model.md N-3).
     """
+    ht, hx, hl, vel, scalars = state
+    carried = scalars[0]
+    counts = stats[0]
+    grips0, gv, t0, t_on, t_off = drive
+    atol, newton_tol = tolerances.atol_um, tolerances.newton_tol_um
+    h_max, pop_factor = tolerances.h_max_s, tolerances.pop_factor
+    nh = carried.n_points
+    h = carried.h_s
     n = hx.shape[1]
     n_ce = hl.shape[1]
     x = np.empty(n)
@@ -229,6 +340,7 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
     dl = np.empty(n_ce)
     g_new = np.empty(2)
     g_hist = np.empty(2)
+    trial = Trial(x, x_hist, lce, lce_hist, dlce, g_new, g_hist)
     w = np.empty(3)
     dw = np.empty(3)
     ts = np.empty(4)
@@ -238,13 +350,15 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
         if exact:
             remaining = t_stop - t_n
             if remaining <= 1e-12:
-                return nh, h, DONE
+                carried.n_points, carried.h_s = nh, h
+                return DONE
             if remaining <= step:
                 step = remaining
             elif remaining < 2.0 * step:
                 step = remaining / 2.0
         elif t_n >= t_stop - 1e-12:
-            return nh, h, DONE
+            carried.n_points, carried.h_s = nh, h
+            return DONE
         t_new = t_n + step
         order = 1 if nh < 3 else 2
         if order == 1:
@@ -271,12 +385,11 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
         _lagrange(ht, nh, t_new, w, dw)
         _combine(w, hx, nh, x)
         _combine(w, hl, nh, lce)
-        p_act = drive(t_new, t_on, t_off, mesh.p0, mesh.tau_act, mesh.tau_relax)
-        tight = pop_factor if popping[0] > 0.0 else 1.0
-        it, node, reason = _newton(x, x_hist, g_new, g_hist, lce_hist, lce, dlce, h_eff, p_act,
-                                   mesh, res, lin, levels, newton_tol * tight, max_newton,
-                                   stats, contraction)
-        stats[2] += abs(it)
+        p_act = drive_at(t_new, t_on, t_off, mesh.p0, mesh.tau_act, mesh.tau_relax)
+        tight = pop_factor if carried.popping else 1.0
+        it, node, reason = _newton(trial, h_eff, p_act, newton_tol * tight, mesh, system,
+                                   preconditioner, tolerances, scalars, stats)
+        counts.newton_iterations += abs(it)
         accepted = it > 0
         factor = 0.25  # after a failed Newton or a non-finite trial state (N-4)
         err = 0.0  # first step of a phase: h0 is small by construction
@@ -301,32 +414,34 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
                 reason = ERROR_TOO_LARGE
                 node = _ce_node(il, mesh) if il >= 0 and el > ex else ix
         if not accepted:
-            stats[1] += 1
+            counts.rejected += 1
             h = step * factor
             if h < MIN_STEP_S:
-                fail[0], fail[1], fail[2] = t_new, node, reason
-                return nh, h, UNDERFLOW
+                counts.fail_t_s, counts.fail_node, counts.fail_reason = t_new, node, reason
+                carried.n_points, carried.h_s = nh, h
+                return UNDERFLOW
             continue
         bad = first_bad_length(x, mesh, MIN_LENGTH_UM, MAX_LENGTH_UM)
         if bad < 0:
             bad = first_bad_contractile(lce, mesh)
         if bad >= 0:
-            fail[0], fail[1], fail[2] = t_new, bad, 0
+            counts.fail_t_s, counts.fail_node, counts.fail_reason = t_new, bad, 0
             ht[nh - 1] = t_new  # for the error message
             copy_into(x, hx[nh - 1])
             copy_into(lce, hl[nh - 1])
-            return nh, h, BAD_STATE
+            carried.n_points, carried.h_s = nh, h
+            return BAD_STATE
         for i in range(n):
             vel[i] = (x[i] - x_hist[i]) / h_eff
         if tight != 1.0:
-            stats[4] += 1
+            counts.popping_steps += 1
         if pop_factor != 1.0:  # at 1 the hot loop does not look for pops
             # a pop: an active CE lengthening faster than Vmax over the step (a passive CE
             # follows its sarcomere at whatever speed a stretch imposes)
             fastest = 0.0
             for q in range(n_ce):
                 fastest = max(fastest, lce[q] - hl[nh - 1, q])
-            popping[0] = 1.0 if p_act > 0.0 and fastest > mesh.vmax * step else 0.0
+            carried.popping = p_act > 0.0 and fastest > mesh.vmax * step
         if nh == 3:  # drop the oldest point
             for k in range(2):
                 ht[k] = ht[k + 1]
@@ -337,7 +452,7 @@ def _advance(ht, hx, hl, nh, h, t_stop, exact, atol, h_max, newton_tol, max_newt
         copy_into(x, hx[nh])
         copy_into(lce, hl[nh])
         nh += 1
-        stats[0] += 1
+        counts.steps += 1
         growth = 2.0 if err == 0.0 else min(2.0, max(0.2, 0.9 * err ** (-1.0 / (order + 1))))
         h = min(step * growth, h_max)
 
@@ -354,10 +469,10 @@ class ImplicitIntegrator(Integrator):
     is accepted with.
     The whole step loop between two sample times runs compiled (:func:`_advance`).
 
-    ``linear_solver`` is the solve of each Newton iteration (:mod:`fiber.numerics.linalg`): ``banded``
-    Cholesky, ``pcg`` (row-block preconditioned CG to a relative residual ``pcg_rtol``), ``mg``
-    (CG preconditioned by a multigrid V-cycle across the rows, same tolerance), or ``auto``
-    by the number of rows (docs/model.md N-7).
+    ``linear_solver`` is the solve of each Newton iteration (:mod:`fiber.numerics.linalg`):
+    ``banded`` Cholesky, ``pcg`` (CG preconditioned by the row blocks, to a relative residual
+    ``pcg_rtol``), ``mg`` (CG preconditioned by a multigrid V-cycle across the rows, same
+    tolerance), or ``auto`` by the number of rows (docs/model.md N-7).
 
     ``pop_factor`` multiplies both tolerances while a sarcomere pops (over the last accepted
     step some active CE lengthened faster than Vmax). The default 16 resolves each pop with ~40
@@ -376,48 +491,40 @@ class ImplicitIntegrator(Integrator):
         super().__init__(mesh)
         if not (isinstance(pop_factor, (int, float)) and 0.0 < pop_factor < math.inf):
             raise ParameterError(f"pop_factor: must be a positive number (got {pop_factor!r})")
-        self.pop_factor = float(pop_factor)
-        self.n_popping_steps = 0  # accepted steps taken at the pop tolerances
         self.linear_solver = choose(linear_solver, mesh.nrow)
-        self.atol = atol_um
+        self.tolerances = Tolerances(
+            atol_um=float(atol_um), newton_tol_um=float(newton_tol_um), max_newton=int(max_newton),
+            h_max_s=float(h_max_s), pop_factor=float(pop_factor), cg_rtol=float(pcg_rtol),
+            cg_max_iter=int(pcg_max_iter))
         self.h0 = h0_s
-        self.h_max = h_max_s
-        self.newton_tol = newton_tol_um
-        self.max_newton = max_newton
+        self.n_popping_steps = 0  # accepted steps taken at the pop tolerances
+        self.n_linear_iterations = 0
+        # the preconditioner's type picks the specialization of _advance (see _newton)
+        self._system, self._preconditioner = newton_system(mesh, self.linear_solver)
         n = mesh.nrow * (mesh.n_elem + 1)
         n_ce = int((mesh.ce_row >= 0).sum()) * mesh.n_elem
-        self._res = np.zeros(n)
-        if self.linear_solver in ("pcg", "mg"):
-            self._levels = (multigrid.build(mesh.nrow, mesh.n_elem + 1, mesh.links.a,
-                                            mesh.links.b, mesh.links.k)
-                            if self.linear_solver == "mg" else multigrid.empty())
-            self._lin = (np.zeros((n, 2)), np.zeros(mesh.links.a.size), np.zeros((6, n)),
-                         float(pcg_rtol), int(pcg_max_iter))
-        else:
-            self._levels = None  # the banded specialization of _advance (see _newton)
-            self._lin = (np.zeros((n, mesh.nrow + 1)), np.zeros(0), np.zeros((0, 0)), 0.0, 0)
-        self._ht = np.zeros(3)
-        self._hx = np.zeros((3, n))
-        self._hl = np.zeros((3, n_ce))
-        self._nh = 0
-        self._vel = np.zeros(n)
-        self._stats = np.zeros(5, np.int64)
-        self.n_linear_iterations = 0
-        self._fail = np.zeros(3)
-        self._contraction = np.zeros(1)  # Newton's quadratic contraction constant (_newton)
-        self._popping = np.zeros(1)  # 1 while an active CE lengthens faster than Vmax (_advance)
+        self._state = StepState(t_s=np.zeros(3), x_um=np.zeros((3, n)), lce_um=np.zeros((3, n_ce)),
+                                velocity=np.zeros(n), scalars=np.zeros(1, STEP_SCALARS))
+        self._stats = np.zeros(1, STATS)
+
+    @property
+    def h(self) -> float:
+        """The size of the next step, s."""
+        return float(self._state.scalars[0]["h_s"])
 
     def start_phase(self, t0, x, lce, grips, grip_velocity, t_activation, t_relaxation=None):
         super().start_phase(t0, x, lce, grips, grip_velocity, t_activation, t_relaxation)
         self._restart(t0, self.x, self.lce)
-        self.h = self.h0
-        self._contraction[0] = 0.0  # a phase boundary is a kink: measure afresh
-        self._popping[0] = 0.0
+        carried = self._state.scalars[0]
+        carried["h_s"] = self.h0
+        carried["contraction"] = 0.0  # a phase boundary is a kink: measure afresh
+        carried["popping"] = False
 
     def _restart(self, t, x, lce):
         """Start the step history afresh at one point."""
-        self._ht[0], self._hx[0], self._hl[0] = t, x, lce
-        self._nh = 1
+        state = self._state
+        state.t_s[0], state.x_um[0], state.lce_um[0] = t, x, lce
+        state.scalars[0]["n_points"] = 1
 
     def advance_past(self, t: float) -> None:
         self._run(t, False)
@@ -436,39 +543,40 @@ class ImplicitIntegrator(Integrator):
 
     def _run(self, t_stop: float, exact: bool) -> None:
         stats = self._stats
-        stats[:] = 0
+        stats[0] = 0
         t_on, t_off = self.stimulation()
-        self._nh, self.h, code = _advance(
-            self._ht, self._hx, self._hl, self._nh, self.h, t_stop, exact, self.atol, self.h_max,
-            self.newton_tol, self.max_newton, self.grips0, self.grip_velocity, self.t0, t_on, t_off,
-            self.mesh, self._vel, self._res, self._lin, self._levels, stats, self._fail,
-            self._contraction, self.pop_factor, self._popping)
-        self.n_popping_steps += int(stats[4])
-        self.n_steps += int(stats[0])
-        self.n_rejected += int(stats[1])
-        self.n_iterations += int(stats[2])
-        self.n_linear_iterations += int(stats[3])
-        newest = self._nh - 1
-        self.t = float(self._ht[newest])
-        self.x, self.lce = self._hx[newest].copy(), self._hl[newest].copy()
-        self.velocity = self._vel.copy()
+        drive = Drive(grips0_um=self.grips0, grip_velocity_um_per_s=self.grip_velocity,
+                      t0_s=self.t0, t_on_s=t_on, t_off_s=t_off)
+        code = _advance(self._state, stats, t_stop, exact, self.tolerances, drive, self.mesh,
+                        self._system, self._preconditioner)
+        done = stats[0]
+        self.n_popping_steps += int(done["popping_steps"])
+        self.n_steps += int(done["steps"])
+        self.n_rejected += int(done["rejected"])
+        self.n_iterations += int(done["newton_iterations"])
+        self.n_linear_iterations += int(done["linear_iterations"])
+        state = self._state
+        newest = int(state.scalars[0]["n_points"]) - 1
+        self.t = float(state.t_s[newest])
+        self.x, self.lce = state.x_um[newest].copy(), state.lce_um[newest].copy()
+        self.velocity = state.velocity.copy()
         if code == UNDERFLOW:
-            t, node, reason = self._fail
             self.fail(f"integration failed: step size underflow (h < {MIN_STEP_S:g} s), last "
-                      f"attempt: {_FAILURE[int(reason)]}", t, int(node))
+                      f"attempt: {_FAILURE[int(done['fail_reason'])]}", float(done["fail_t_s"]),
+                      int(done["fail_node"]))
         if code == BAD_STATE:
             self.check(self.x, self.t, self.lce)  # raises: the same tests as _advance
 
     def sample(self, t: float):
         """Dense output: the quadratic through the last three steps (the BDF2 interpolant)."""
-        nh = self._nh
+        state = self._state
+        nh = int(state.scalars[0]["n_points"])
         if abs(t - self.t) <= 1e-12 or nh < 2:
             return self.x, self.lce, self.velocity
         w, dw = np.empty(nh), np.empty(nh)
-        _lagrange(self._ht, nh, t, w, dw)
+        _lagrange(state.t_s, nh, t, w, dw)
         x, lce, v = np.empty_like(self.x), np.empty_like(self.lce), np.empty_like(self.x)
-        _combine(w, self._hx, nh, x)
-        _combine(w, self._hl, nh, lce)
-        _combine(dw, self._hx, nh, v)
+        _combine(w, state.x_um, nh, x)
+        _combine(w, state.lce_um, nh, lce)
+        _combine(dw, state.x_um, nh, v)
         return x, lce, v
-
