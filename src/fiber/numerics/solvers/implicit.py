@@ -50,9 +50,9 @@ CONTRACTION_MARGIN = 4.0  # on Newton's predicted error (the next solve's c may 
 
 # Outcome of one Newton solve (_newton's third return value) and how a failure reads.
 # ERROR_TOO_LARGE is the other reason to reject an attempt.
-CONVERGED, BAD_FORCE, NOT_SPD, BAD_UPDATE, NO_CONVERGENCE, BAD_CE, ERROR_TOO_LARGE, NO_PCG = range(8)
+CONVERGED, BAD_FORCE, NOT_SPD, BAD_UPDATE, NO_CONVERGENCE, BAD_CE, ERROR_TOO_LARGE, NO_CG = range(8)
 _FAILURE = {
-    NO_PCG: "linear solve (CG) not converged",
+    NO_CG: "linear solve (CG) not converged",
     BAD_FORCE: "non-finite nodal force",
     NOT_SPD: "tangent matrix not positive definite",
     BAD_UPDATE: "non-finite Newton update",
@@ -204,7 +204,7 @@ def _newton(trial, h, p_act, tol_um, mesh, system, preconditioner, tolerances, s
                                               work, tolerances.cg_rtol, tolerances.cg_max_iter,
                                               preconditioner)
             if cg < 0:
-                reason = NOT_SPD if cg == conjugate_gradients.NOT_SPD else NO_PCG
+                reason = NOT_SPD if cg == conjugate_gradients.NOT_SPD else NO_CG
                 return -it, max(0, node), reason
             stats[0].linear_iterations += cg
         bad = first_non_finite(res)
@@ -310,6 +310,11 @@ def _ce_node(q, mesh):
 def _advance(state, stats, t_stop, exact, tolerances, drive, mesh, system, preconditioner):
     """Adaptive steps from the newest history point until ``t_stop``, compiled end to end.
 
+    ``state``, ``tolerances``, ``drive`` and ``system`` come as plain tuples of their bundles'
+    fields (``tuple(bundle)``) and are rebuilt here: numba types a NamedTuple argument in
+    Python at every call (~2 us a field), a plain tuple in C, and this function is called at
+    every sample time.
+
     ``state`` (:class:`StepState`) holds the last accepted steps and is updated in place. With
     ``exact`` the steps end exactly at ``t_stop`` (a phase end), otherwise at the first step
     past it (a sample time, read by dense output). ``stats[0]`` (:data:`STATS`) counts what
@@ -321,10 +326,15 @@ def _advance(state, stats, t_stop, exact, tolerances, drive, mesh, system, preco
     active CE lengthened faster than Vmax) both tolerances are multiplied by
     ``tolerances.pop_factor`` (docs/model.md N-3).
     """
-    ht, hx, hl, vel, scalars = state
+    state = StepState(*state)
+    tolerances = Tolerances(*tolerances)
+    drive = Drive(*drive)
+    system = NewtonSystem(*system)
+    ht, hx, hl, vel, scalars = state.t_s, state.x_um, state.lce_um, state.velocity, state.scalars
     carried = scalars[0]
     counts = stats[0]
-    grips0, gv, t0, t_on, t_off = drive
+    grips0, gv, t0 = drive.grips0_um, drive.grip_velocity_um_per_s, drive.t0_s
+    t_on, t_off = drive.t_on_s, drive.t_off_s
     atol, newton_tol = tolerances.atol_um, tolerances.newton_tol_um
     h_max, pop_factor = tolerances.h_max_s, tolerances.pop_factor
     nh = carried.n_points
@@ -506,6 +516,8 @@ class ImplicitIntegrator(Integrator):
         self._state = StepState(t_s=np.zeros(3), x_um=np.zeros((3, n)), lce_um=np.zeros((3, n_ce)),
                                 velocity=np.zeros(n), scalars=np.zeros(1, STEP_SCALARS))
         self._stats = np.zeros(1, STATS)
+        # what _advance is given: the constant bundles as plain tuples (see _advance)
+        self._fields = (tuple(self._state), tuple(self.tolerances), tuple(self._system))
 
     @property
     def h(self) -> float:
@@ -519,6 +531,9 @@ class ImplicitIntegrator(Integrator):
         carried["h_s"] = self.h0
         carried["contraction"] = 0.0  # a phase boundary is a kink: measure afresh
         carried["popping"] = False
+        t_on, t_off = self.stimulation()
+        self._drive = tuple(Drive(grips0_um=self.grips0, grip_velocity_um_per_s=self.grip_velocity,
+                                  t0_s=float(t0), t_on_s=t_on, t_off_s=t_off))  # see _advance
 
     def _restart(self, t, x, lce):
         """Start the step history afresh at one point."""
@@ -544,17 +559,15 @@ class ImplicitIntegrator(Integrator):
     def _run(self, t_stop: float, exact: bool) -> None:
         stats = self._stats
         stats[0] = 0
-        t_on, t_off = self.stimulation()
-        drive = Drive(grips0_um=self.grips0, grip_velocity_um_per_s=self.grip_velocity,
-                      t0_s=self.t0, t_on_s=t_on, t_off_s=t_off)
-        code = _advance(self._state, stats, t_stop, exact, self.tolerances, drive, self.mesh,
-                        self._system, self._preconditioner)
-        done = stats[0]
-        self.n_popping_steps += int(done["popping_steps"])
-        self.n_steps += int(done["steps"])
-        self.n_rejected += int(done["rejected"])
-        self.n_iterations += int(done["newton_iterations"])
-        self.n_linear_iterations += int(done["linear_iterations"])
+        code = _advance(self._fields[0], stats, t_stop, exact, self._fields[1], self._drive,
+                        self.mesh, self._fields[2], self._preconditioner)
+        # one conversion of the record, not one numpy scalar per field (called per sample)
+        done = dict(zip(STATS.names, stats[0].tolist()))
+        self.n_popping_steps += done["popping_steps"]
+        self.n_steps += done["steps"]
+        self.n_rejected += done["rejected"]
+        self.n_iterations += done["newton_iterations"]
+        self.n_linear_iterations += done["linear_iterations"]
         state = self._state
         newest = int(state.scalars[0]["n_points"]) - 1
         self.t = float(state.t_s[newest])
@@ -562,8 +575,8 @@ class ImplicitIntegrator(Integrator):
         self.velocity = state.velocity.copy()
         if code == UNDERFLOW:
             self.fail(f"integration failed: step size underflow (h < {MIN_STEP_S:g} s), last "
-                      f"attempt: {_FAILURE[int(done['fail_reason'])]}", float(done["fail_t_s"]),
-                      int(done["fail_node"]))
+                      f"attempt: {_FAILURE[done['fail_reason']]}", done["fail_t_s"],
+                      done["fail_node"])
         if code == BAD_STATE:
             self.check(self.x, self.t, self.lce)  # raises: the same tests as _advance
 
