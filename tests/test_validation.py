@@ -251,3 +251,15 @@ def test_parameter_table_flags_values_outside_their_plausible_range(tables):
     text = validation.to_markdown(report, params=fiber.Params(ecm_model="exponential", ecm_sl_max_um=5.0))
     assert "## Parameter set" in text and "NO: outside the plausible range" in text
     assert "outside" not in validation.to_markdown(report, params=fiber.Params())
+
+
+def test_reading_ranges_come_from_the_parameter_set(monkeypatch):
+    from fiber.model.parameter_sets import meyer2010
+
+    # one reading per range of the parameter set, and none without one
+    assert {c.name for c in validation.CHOICES} == set(meyer2010.PLAUSIBLE_READINGS)
+    name = validation.CHOICES[0].name
+    monkeypatch.setitem(meyer2010.PLAUSIBLE_READINGS, name, (0.0, 1e-6, "edited"))
+    table = validation.parameter_choices(fiber.Params()).set_index("quantity")
+    row = table.loc[validation.CHOICES[0].quantity]
+    assert (row["plausible"], row["within"], row["basis"]) == ("0-1e-06", False, "edited")

@@ -100,3 +100,20 @@ PLAUSIBLE_RANGES = {
     "relaxation_time_constant_s": (0.005, 0.1, "P-2: M-21, tetanic half-relaxation of mouse fibers"),
     "placement_sd_links": (50.0, 1000.0, "P-2: M-11, the paper's 200"),
 }
+
+
+# Plausible range [low, high] of every derived reading the calibration sets (docs/model.md G-1,
+# G-6), in the unit its key names, with the basis. A reading combines several constants (the
+# passive stress at 3 um is p, m and lambda together), so constants in range do not make a
+# plausible fiber; the readings' ranges decide where both exist (fiber.studies.paper.validation
+# computes each reading, the global study samples them as factors).
+PLAUSIBLE_READINGS = {
+    "ecm_modulus_at_3um_MPa": (
+        1.0, 20.0, "basement membrane and sarcolemma moduli reported in the literature. Reading "
+        "743 kPa as the stress at the end of the passive stretch (5 um) gives 0.6 MPa, which is "
+        "below this range as the paper says its value is, but cannot produce the paper's deficit "
+        "(docs/calibration.md)"),
+    "passive_stress_at_3um_kPa": (2.0, 10.0, "mouse single fibers carry a few kPa at 3 um"),
+    "se_extension_at_p0_nm": (4.0, 12.0, "cross-bridge and filament compliance, 2-6 nm per half-sarcomere"),
+    "desmin_spring_nN_per_um": (10.0, 62.0, "one filament, 3.7-15 MPa, 8-12 nm diameter"),
+}

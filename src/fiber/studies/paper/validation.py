@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from fiber.model.constitutive import ecm_modulus_MPa, passive_tension
+from fiber.model.parameter_sets.meyer2010 import PLAUSIBLE_READINGS
 from fiber.model.params import Params
 from fiber.model.protocols import FixedEnd
 from fiber.studies.paper import aggregate
@@ -292,37 +293,42 @@ def _mesh_finding(mc: pd.DataFrame | None) -> dict:
 
 @dataclass(frozen=True)
 class Choice:
-    """A calibrated reading of the parameter set and the range the literature makes plausible."""
+    """A calibrated reading of the parameter set and the range the literature makes plausible
+    (``low``, ``high`` and ``basis`` from ``meyer2010.PLAUSIBLE_READINGS[name]``)."""
 
     quantity: str
     unit: str
     value: Callable[[Params], float]
-    low: float
-    high: float
-    basis: str
-    name: str = ""   # identifier as a factor of the global study (fiber.studies.global_sensitivity, G-1)
-    field: str = ""  # the Params field the reading is proportional to, through which it is set
+    name: str    # identifier as a factor of the global study (fiber.studies.global_sensitivity, G-1)
+    field: str   # the Params field the reading is proportional to, through which it is set
+
+    @property
+    def low(self) -> float:
+        return PLAUSIBLE_READINGS[self.name][0]
+
+    @property
+    def high(self) -> float:
+        return PLAUSIBLE_READINGS[self.name][1]
+
+    @property
+    def basis(self) -> str:
+        return PLAUSIBLE_READINGS[self.name][2]
 
 
 ACTIVATION_SL_UM = FixedEnd().sl_activation_um  # the paper's fixed-end activation length
 
 
 CHOICES: tuple[Choice, ...] = (
-    Choice("ECM modulus at SL 3 um (M-7)", "MPa", lambda p: ecm_modulus_MPa(ACTIVATION_SL_UM, p), 1.0, 20.0,
-           "basement membrane and sarcolemma moduli reported in the literature. Reading 743 kPa as "
-           "the stress at the end of the passive stretch (5 um) gives 0.6 MPa, which is below this "
-           "range as the paper says its value is, but cannot produce the paper's deficit "
-           "(docs/calibration.md)", "ecm_modulus_at_3um_MPa", "ecm_stress_at_slmax_kPa"),
+    Choice("ECM modulus at SL 3 um (M-7)", "MPa", lambda p: ecm_modulus_MPa(ACTIVATION_SL_UM, p),
+           "ecm_modulus_at_3um_MPa", "ecm_stress_at_slmax_kPa"),
     Choice("myofibril passive stress at SL 3 um (M-5)", "kPa",
            lambda p: passive_tension(ACTIVATION_SL_UM, p.passive_stress_at_m_kPa, p.passive_m_um,
                                      p.passive_lambda_um)[0],
-           2.0, 10.0, "mouse single fibers carry a few kPa at 3 um", "passive_stress_at_3um_kPa",
-           "passive_stress_at_m_kPa"),
-    Choice("SE extension at P0 (M-4)", "nm", lambda p: 1e3 * p.se_extension_at_p0_um, 4.0, 12.0,
-           "cross-bridge and filament compliance, 2-6 nm per half-sarcomere", "se_extension_at_p0_nm",
-           "se_extension_at_p0_um"),
-    Choice("desmin spring constant (M-10)", "nN/um", lambda p: p.derived().k_desmin_nN_per_um, 10.0, 62.0,
-           "one filament, 3.7-15 MPa, 8-12 nm diameter", "desmin_spring_nN_per_um", "desmin_modulus_MPa"),
+           "passive_stress_at_3um_kPa", "passive_stress_at_m_kPa"),
+    Choice("SE extension at P0 (M-4)", "nm", lambda p: 1e3 * p.se_extension_at_p0_um,
+           "se_extension_at_p0_nm", "se_extension_at_p0_um"),
+    Choice("desmin spring constant (M-10)", "nN/um", lambda p: p.derived().k_desmin_nN_per_um,
+           "desmin_spring_nN_per_um", "desmin_modulus_MPa"),
 )
 
 
