@@ -18,16 +18,16 @@ def design():
 
 
 def test_every_run_of_the_smoke_design_once(design):
-    n = {st: len(design.paths(st)) for st in ("passive", "fixed-end", "desmin", "sensitivity", "lt", "mesh")}
+    n = {st: len(design.paths(st)) for st in ("passive", "fixed-end", "desmin", "sensitivity", "length_tension", "mesh")}
     # desmin: 2 fractions x 3 placements and the exact ECM-interface links, 2 seeds each
     assert n == {"passive": 4, "fixed-end": 4, "desmin": (2 * 3 + 1) * 2, "sensitivity": 2 * 2 * 2,
-                 "lt": 2 * 2 * 2, "mesh": 2 * 2 * 2}
+                 "length_tension": 2 * 2 * 2, "mesh": 2 * 2 * 2}
     # the 3.0 um length-tension point and mesh scale 1 are the fixed-end runs themselves
-    assert set(design.paths("fixed-end")) <= set(design.paths("lt"))
+    assert set(design.paths("fixed-end")) <= set(design.paths("length_tension"))
     assert set(design.paths("fixed-end")) <= set(design.paths("mesh"))
     assert len(design.runs) == sum(n.values()) - 4 - 4
-    assert "results/runs/length-tension/2.4/null/seed2.parquet" in design.runs
-    assert "results/runs/length-tension/3/null/seed2.parquet" not in design.runs
+    assert "results/runs/length_tension/2.4/null/seed2.parquet" in design.runs
+    assert "results/runs/length_tension/3/null/seed2.parquet" not in design.runs
 
 
 def test_batches_are_the_seeds_of_one_condition_fraction_or_direction(design):
@@ -45,8 +45,8 @@ def test_batches_are_the_seeds_of_one_condition_fraction_or_direction(design):
     assert [r.path.split("/")[-3:] for r in batches["sensitivity/minus"]] == [
         [n, "minus", f"seed{s}.parquet"] for n in names for s in (1, 2)]
     # the length-tension points short of the fixed-end SL: one job per condition
-    assert [r.spec.seed for r in batches["length-tension/wt"]] == [1, 2]
-    assert design.lt_short == ["2.4"] and design.lt_beyond == []
+    assert [r.spec.seed for r in batches["length_tension/wt"]] == [1, 2]
+    assert design.length_tension_short == ["2.4"] and design.length_tension_beyond == []
     # a batch is named by its study folder and the keys its runs share
     for b, members in batches.items():
         study, *keys = b.split("/")
@@ -59,11 +59,11 @@ def test_specs_hold_what_the_run_is_and_the_study_labels(design):
     spec = design.spec("results/runs/sensitivity/desmin_modulus_MPa/plus/seed2.parquet")
     assert spec.params["desmin_modulus_MPa"] == pytest.approx(1.1 * fiber.Params().desmin_modulus_MPa)
     assert spec.params["n_myofibrils"] == 4 and spec.labels == {}  # labels never reach a job
-    lt = design.spec("results/runs/length-tension/2.4/wt/seed1.parquet")
+    lt = design.spec("results/runs/length_tension/2.4/wt/seed1.parquet")
     assert lt.protocol["sl_activation_um"] == 2.4 and lt.protocol["activation_duration_s"] == 0.3
-    labelled = design.specs("lt")
-    assert len(labelled) == len(design.paths("lt"))
-    assert {s.labels["study"] for s in labelled} == {"length-tension"}
+    labelled = design.specs("length_tension")
+    assert len(labelled) == len(design.paths("length_tension"))
+    assert {s.labels["study"] for s in labelled} == {"length_tension"}
     sens = design.specs("sensitivity")
     assert {(s.labels["parameter"], s.labels["direction"]) for s in sens} == {
         (p, d) for p in SMOKE["sensitivity"]["parameters"] for d in ("plus", "minus")}
@@ -109,7 +109,7 @@ def test_the_paper_design_from_its_file():
     # jobs: desmin one per fraction + the interface links, Table 1 one per direction,
     # length-tension 2.2-2.8 um one per condition and 3.2-3.6 um one per point and condition
     assert len(design.batches()) == 2 + 2 + (6 + 1) + 2 + (2 + 6) + 4
-    assert design.lt_short == ["2.2", "2.4", "2.6", "2.8"] and design.lt_beyond == ["3.2", "3.4", "3.6"]
+    assert design.length_tension_short == ["2.2", "2.4", "2.6", "2.8"] and design.length_tension_beyond == ["3.2", "3.4", "3.6"]
 
 
 def test_the_calibration_sweeps_around_a_design(design):

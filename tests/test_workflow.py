@@ -117,7 +117,7 @@ def test_every_expected_output_exists_and_is_sane(smoke):
 
     runs = sorted((res / "runs").rglob("*.parquet"))
     counts = {k: sum(1 for p in runs if p.relative_to(res / "runs").parts[0] == k)
-              for k in ("passive", "fixed-end", "desmin", "sensitivity", "length-tension", "mesh")}
+              for k in ("passive", "fixed-end", "desmin", "sensitivity", "length_tension", "mesh")}
     assert counts["passive"] == 2 * n_pa
     assert counts["fixed-end"] == 2 * n_fe
     # the drawn conditions, and exactly the ECM-interface links (finding 12)
@@ -126,13 +126,13 @@ def test_every_expected_output_exists_and_is_sane(smoke):
     assert counts["sensitivity"] == len(params) * 2 * n_se
     # the 3.0 um point of the length-tension sweep reuses the fixed-end runs
     n_lt = sum(1 for x in SMOKE["length_tension"]["sl_activation_um"] if x != 3.0)
-    assert counts["length-tension"] == n_lt * 2 * _seeds("length_tension")
+    assert counts["length_tension"] == n_lt * 2 * _seeds("length_tension")
     assert counts["mesh"] == len(SMOKE["mesh_check"]["scales"]) * 2 * _seeds("mesh_check")
     for p in runs:  # every batch job has its log, naming each of its runs, and a benchmark
         rel = p.relative_to(res / "runs").with_suffix("")
         rule = {"passive": "simulate_passive", "fixed-end": "simulate_fixed_end",
                 "desmin": "simulate_desmin", "sensitivity": "simulate_sensitivity",
-                "length-tension": "simulate_length_tension", "mesh": "simulate_mesh"}[rel.parts[0]]
+                "length_tension": "simulate_length_tension", "mesh": "simulate_mesh"}[rel.parts[0]]
         batch = Path(*rel.parts[1:-1])  # all seeds of one condition are one job ...
         if rel.parts[0] == "desmin" and rel.parts[2] == "nearest_ecm":
             rule = "simulate_desmin_interface"
@@ -141,7 +141,7 @@ def test_every_expected_output_exists_and_is_sane(smoke):
             batch = Path(rel.parts[1])
         elif rel.parts[0] == "sensitivity":  # ... or of one direction of every parameter
             batch = Path(rel.parts[2])
-        elif (rel.parts[0] == "length-tension"
+        elif (rel.parts[0] == "length_tension"
               and float(rel.parts[1]) < SMOKE["protocols"]["fixed_end"]["sl_activation_um"]):
             rule = "simulate_length_tension_short"  # ... or of the points short of the fixed-end SL
             batch = Path(rel.parts[2])
@@ -439,7 +439,7 @@ def test_kill_and_resume_gives_the_uninterrupted_results(smoke, tmp_path):
     done, _ = smoke
     repo = _copy_finished(done, tmp_path / "repo")
     runs = repo / "results" / "runs"
-    for study in ("desmin", "sensitivity", "length-tension", "mesh"):
+    for study in ("desmin", "sensitivity", "length_tension", "mesh"):
         shutil.rmtree(runs / study)
     shutil.rmtree(repo / "results" / "tables")  # else the up-to-date aggregates need no runs
     (repo / "results" / "validation.md").unlink()

@@ -70,7 +70,7 @@ rule aggregate_stress:
 
 rule aggregate_length_tension:
     input:
-        runs=runs("lt"),
+        runs=runs("length_tension"),
     output:
         table_outputs("length_tension", "length_tension_stats"),
     log:
@@ -81,7 +81,7 @@ rule aggregate_length_tension:
         "../envs/fiber.yaml"
     params:
         code=script_code("aggregate.py"),
-        labels=labels("lt"),
+        labels=labels("length_tension"),
     script:
         "../scripts/aggregate.py"
 

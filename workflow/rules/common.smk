@@ -64,7 +64,7 @@ FIXED_END = DESIGN.fixed_end
 FRACTIONS = DESIGN.fractions
 DESMIN_PLACEMENTS = DESIGN.placements
 SENS_PARAMETERS = DESIGN.sensitivity_parameters
-LT_POINTS = DESIGN.lt_points
+LENGTH_TENSION_POINTS = DESIGN.length_tension_points
 MESH_SCALES = DESIGN.mesh_scales
 
 FIGURES = config["figures"]
@@ -128,7 +128,7 @@ def one_of(values):
     return "|".join(re.escape(str(v)) for v in values) or "(?!)"
 
 
-def lt_priority(wildcards):
+def length_tension_priority(wildcards):
     """Scheduling priority of a length-tension job: the further down the descending limb, the
     longer it runs (10 seeds, wild type: ~50 s at 3.6 um, ~40 s at 3.4 um, ~10 s at 3.2 um, ~3 s
     on the ascending limb; the null about half): 3.6 um wild type 25, 3.4 um 23, 3.6 um null
@@ -160,7 +160,7 @@ def validation_tables():
         names.append("desmin_summary")
     if SENS_PARAMETERS:
         names.append("sensitivity")
-    if LT_POINTS:
+    if LENGTH_TENSION_POINTS:
         names.append("length_tension_stats")
     if MESH_SCALES:
         names.append("mesh_check")

@@ -27,9 +27,9 @@ def reproduction_targets():
         out += table_outputs("desmin_summary")
     if SENS_PARAMETERS:
         out += table_outputs("sensitivity") + [f"{TABLES_DIR}/table1.md"]
-    if LT_POINTS:
+    if LENGTH_TENSION_POINTS:
         out += table_outputs("length_tension")
-    if LT_POINTS:
+    if LENGTH_TENSION_POINTS:
         figs.append("length_tension")
     if MESH_SCALES:
         out += table_outputs("mesh_check")

@@ -13,7 +13,7 @@ if DESIGN.sensitivity_parameters:
             f"{BENCH_DIR}/simulate_sensitivity/{{direction}}.tsv"
         wildcard_constraints:
             direction=one_of(fiber.studies.paper.sensitivity.DIRECTIONS),
-        priority: 23  # ~35 s each: with the longest descending-limb points (lt_priority)
+        priority: 23  # ~35 s each: with the longest descending-limb points (length_tension_priority)
         conda:
             "../envs/fiber.yaml"
         params:

@@ -107,36 +107,36 @@ rule simulate_desmin_interface:
 
 
 # Beyond the fixed-end SL sarcomeres pop and a point takes 10-50 s: one job per point and
-# condition, the longest first (lt_priority).
+# condition, the longest first (length_tension_priority).
 rule simulate_length_tension:
     input:
         kernels=ancient(KERNELS_READY),
     output:
-        batch_outputs("lt", "{sl}", "{condition}"),
+        batch_outputs("length_tension", "{sl}", "{condition}"),
     log:
         f"{LOGS_DIR}/simulate_length_tension/{{sl}}/{{condition}}.log",
     benchmark:
         f"{BENCH_DIR}/simulate_length_tension/{{sl}}/{{condition}}.tsv"
     wildcard_constraints:
-        sl=one_of(DESIGN.lt_beyond),
-    priority: lt_priority
+        sl=one_of(DESIGN.length_tension_beyond),
+    priority: length_tension_priority
     conda:
         "../envs/fiber.yaml"
     params:
         code=script_code("simulate.py"),
-        specs=batch_specs("lt", "{sl}", "{condition}"),
+        specs=batch_specs("length_tension", "{sl}", "{condition}"),
     script:
         "../scripts/simulate.py"
 
 
 # Short of it nothing pops: every such point of one condition is one job (fiber.studies.paper.design).
-if DESIGN.lt_short:
+if DESIGN.length_tension_short:
 
     rule simulate_length_tension_short:
         input:
             kernels=ancient(KERNELS_READY),
         output:
-            batch_outputs("lt", DESIGN.lt_short, "{condition}"),
+            batch_outputs("length_tension", DESIGN.length_tension_short, "{condition}"),
         log:
             f"{LOGS_DIR}/simulate_length_tension_short/{{condition}}.log",
         benchmark:
@@ -145,7 +145,7 @@ if DESIGN.lt_short:
             "../envs/fiber.yaml"
         params:
             code=script_code("simulate.py"),
-            specs=batch_specs("lt", DESIGN.lt_short, "{condition}"),
+            specs=batch_specs("length_tension", DESIGN.length_tension_short, "{condition}"),
         script:
             "../scripts/simulate.py"
 

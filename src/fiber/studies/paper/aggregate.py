@@ -3,7 +3,7 @@
 Each run is first reduced to a few small frames (:func:`reduce_run`) so that hundreds of runs
 fit in memory; :func:`tables` and the per-table functions combine reduced runs. Runs are
 identified by their ``labels`` (``study``: passive | fixed-end | desmin | sensitivity |
-length-tension | mesh, plus ``parameter``/``direction`` for sensitivity runs and
+length_tension | mesh, plus ``parameter``/``direction`` for sensitivity runs and
 ``mesh_scale`` for the mesh check); without labels the study follows from the protocol.
 
 Every run records which simulation code made it (``summary.source_fingerprint``, see
@@ -406,8 +406,8 @@ def tables(reduced: Sequence[dict]) -> dict[str, pd.DataFrame]:
             out["desmin_summary"] = desmin_summary(stress)
     if "sensitivity" in present and "fixed-end" in present:
         out["sensitivity"] = sensitivity_table(by["sensitivity"] + by["fixed-end"])
-    if "length-tension" in present:
-        lt = by["length-tension"] + [r for r in by.get("fixed-end", [])]
+    if "length_tension" in present:
+        lt = by["length_tension"] + [r for r in by.get("fixed-end", [])]
         out["length_tension"], out["length_tension_stats"] = length_tension(lt)
     if "mesh" in present:
         out["mesh_check"] = mesh_check(by["mesh"] + by.get("fixed-end", []))

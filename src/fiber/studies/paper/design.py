@@ -35,10 +35,10 @@ CONDITIONS = ("wt", "null")
 FRACTION = {"wt": 1.0, "null": 0.0}
 PLACEMENTS = ("random", "ecm", "central")  # drawn placements a config may list (nearest_ecm is
 # the exact ECM-interface condition, desmin_study.ecm_interfaces)
-STUDIES = ("passive", "fixed-end", "desmin", "sensitivity", "lt", "mesh")
+STUDIES = ("passive", "fixed-end", "desmin", "sensitivity", "length_tension", "mesh")
 # config block of each study whose seeds it takes (1..n)
 SEED_BLOCKS = {"passive": "passive", "fixed-end": "fixed_end", "desmin": "desmin_study",
-               "sensitivity": "sensitivity", "lt": "length_tension", "mesh": "mesh_check"}
+               "sensitivity": "sensitivity", "length_tension": "length_tension", "mesh": "mesh_check"}
 
 
 class DesignError(ValueError):
@@ -96,9 +96,9 @@ class Run:
 
     path: str       # e.g. results/runs/desmin/0.5/ecm/seed3.parquet
     batch: str      # one workflow job per batch: all seeds of one condition (e.g.
-    # length-tension/3.4/wt), of every drawn placement of one desmin fraction (desmin/0.5), of
+    # length_tension/3.4/wt), of every drawn placement of one desmin fraction (desmin/0.5), of
     # every Table 1 parameter in one direction (sensitivity/plus), or of every length-tension
-    # point short of the fixed-end SL in one condition (length-tension/wt)
+    # point short of the fixed-end SL in one condition (length_tension/wt)
     spec: RunSpec   # without labels: exactly what the simulation depends on
 
 
@@ -125,7 +125,7 @@ class Design:
         n_fixed = c["fixed_end"]["seeds"]
         self.seeds = {"passive": list(range(1, c["passive"]["seeds"] + 1)),
                       "fixed-end": list(range(1, n_fixed + 1))}
-        for study in ("desmin", "sensitivity", "lt", "mesh"):
+        for study in ("desmin", "sensitivity", "length_tension", "mesh"):
             block = SEED_BLOCKS[study]
             n = c[block]["seeds"]
             if n > n_fixed:
@@ -170,15 +170,15 @@ class Design:
                     raise DesignError("sensitivity.change", f"{name} {d}: {exc}") from None
 
         lt = c["length_tension"]
-        self.lt_points = [number(x) for x in lt["sl_activation_um"]] if lt["enabled"] else []
-        for i, sl in enumerate(self.lt_points):
-            self.lt_protocol(sl, key=f"length_tension.sl_activation_um[{i}]")
+        self.length_tension_points = [number(x) for x in lt["sl_activation_um"]] if lt["enabled"] else []
+        for i, sl in enumerate(self.length_tension_points):
+            self.length_tension_protocol(sl, key=f"length_tension.sl_activation_um[{i}]")
         # short of the fixed-end SL nothing pops and a point's 10 seeds take ~1.5 s, less than
         # a job's start-up: those points are one job per condition; beyond it (sarcomeres pop,
         # 10-50 s a point) one job per point and condition
         fixed_sl = self.fixed_end.sl_activation_um
-        self.lt_short = [sl for sl in self.lt_points if float(sl) < fixed_sl]
-        self.lt_beyond = [sl for sl in self.lt_points if float(sl) > fixed_sl]
+        self.length_tension_short = [sl for sl in self.length_tension_points if float(sl) < fixed_sl]
+        self.length_tension_beyond = [sl for sl in self.length_tension_points if float(sl) > fixed_sl]
 
         mesh = c["mesh_check"]
         # scale 1 (the fixed-end runs themselves) is always part of the comparison
@@ -191,7 +191,7 @@ class Design:
                 raise DesignError(f"mesh_check.scales[{i}]", str(exc)) from None
 
     # ------------------------------------------------------------ what each run is
-    def lt_protocol(self, sl: str, key: str = "length_tension") -> FixedEnd:
+    def length_tension_protocol(self, sl: str, key: str = "length_tension") -> FixedEnd:
         return _create(FixedEnd, {**self.fixed_end.model_dump(), "sl_activation_um": float(sl)}, key)
 
     def mesh_params(self, scale: str) -> Params:
@@ -203,12 +203,11 @@ class Design:
         """The result file of a run. With ``reuse``, the length-tension point at the fixed-end
         SL and mesh scale 1 are the fixed-end runs themselves and map to those files; without,
         keys may be wildcard patterns such as ``"{sl}"``."""
-        if reuse and study == "lt" and float(keys[0]) == self.fixed_end.sl_activation_um:
+        if reuse and study == "length_tension" and float(keys[0]) == self.fixed_end.sl_activation_um:
             study, keys = "fixed-end", keys[1:]
         if reuse and study == "mesh" and float(keys[0]) == 1.0:
             study, keys = "fixed-end", keys[1:]
-        folder = {"lt": "length-tension"}.get(study, study)
-        return "/".join([self.runs_dir, folder, *map(str, keys), f"seed{seed}.parquet"])
+        return "/".join([self.runs_dir, study, *map(str, keys), f"seed{seed}.parquet"])
 
     # ------------------------------------------------------------ the registry
     def _add(self, study: str, keys: tuple, seed: int, protocol, fraction: float, placement: str,
@@ -253,12 +252,12 @@ class Design:
                     self._add("sensitivity", (name, d), s, fe, 1.0, "random", params,
                               {"study": "sensitivity", "parameter": name, "direction": d},
                               batch_keys=(1,))
-        for sl in self.lt_points:
+        for sl in self.length_tension_points:
             for c in CONDITIONS:
-                for s in self.seeds["lt"]:
-                    self._add("lt", (sl, c), s, self.lt_protocol(sl), FRACTION[c], "random", base,
-                              {"study": "length-tension"},
-                              batch_keys=(1,) if sl in self.lt_short else None)
+                for s in self.seeds["length_tension"]:
+                    self._add("length_tension", (sl, c), s, self.length_tension_protocol(sl), FRACTION[c], "random", base,
+                              {"study": "length_tension"},
+                              batch_keys=(1,) if sl in self.length_tension_short else None)
         for sc in self.mesh_scales:
             for c in CONDITIONS:
                 for s in self.seeds["mesh"]:
