@@ -20,33 +20,98 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal
+
+from pydantic import Field
 
 from fiber.errors import ParameterError
 from fiber.model.desmin import Desmin
 from fiber.model.params import Params
-from fiber.model.protocols import FixedEnd, PassiveStretch
-from fiber.numerics.memory import check_fits
-from fiber.numerics.solvers import INTEGRATORS
+from fiber.model.protocols import FixedEnd
+from fiber.studies.base import (
+    DRAWN_PLACEMENTS,
+    ConfigBlock,
+    DesignError,
+    DrawnPlacement,
+    PartialFraction,
+    Seeds,
+    Study,
+    StudyBlock,
+    _create,
+    field_type,
+    merged_config,
+    settings,
+    unique_list,
+)
 from fiber.studies.paper import sensitivity as fsens
 from fiber.studies.specs import RunSpec
 
 CONDITIONS = ("wt", "null")
 FRACTION = {"wt": 1.0, "null": 0.0}
-PLACEMENTS = ("random", "ecm", "central")  # drawn placements a config may list (nearest_ecm is
-# the exact ECM-interface condition, desmin_study.ecm_interfaces)
+PLACEMENTS = DRAWN_PLACEMENTS  # drawn placements a config may list (nearest_ecm is the exact
+# ECM-interface condition, desmin_study.ecm_interfaces)
 STUDIES = ("passive", "fixed-end", "desmin", "sensitivity", "length_tension", "mesh")
 # config block of each study whose seeds it takes (1..n)
 SEED_BLOCKS = {"passive": "passive", "fixed-end": "fixed_end", "desmin": "desmin_study",
                "sensitivity": "sensitivity", "length_tension": "length_tension", "mesh": "mesh_check"}
 
+# DesignError, merged_config and settings moved to fiber.studies.base; still importable from here
+__all__ = ["BLOCKS", "CONDITIONS", "FRACTION", "PLACEMENTS", "SEED_BLOCKS", "STUDIES", "Design",
+           "DesignError", "DesminBlock", "LengthTensionBlock", "MeshCheckBlock", "Run", "SeedsBlock",
+           "SensitivityBlock", "ecm_interface_fraction", "merged_config", "number", "settings"]
 
-class DesignError(ValueError):
-    """A configuration value the design cannot use; ``key`` is its dotted config key."""
 
-    def __init__(self, key: str, message: str):
-        self.key = key
-        super().__init__(f"'{key}': {message}")
+# ---------------------------------------------------------------- the config blocks
+class SeedsBlock(ConfigBlock):
+    """``passive`` and ``fixed_end``: the seeds of the two studies every other one reuses."""
+
+    seeds: Seeds
+
+
+class DesminBlock(StudyBlock):
+    """``desmin_study``: Fig 7, partial desmin contents x placements."""
+
+    enabled: bool
+    fractions: unique_list(PartialFraction, min_length=1, description=(
+        "partial contents; an empty list would leave the desmin aggregate nothing to compute: "
+        "use enabled false"))
+    placements: unique_list(DrawnPlacement, min_length=1)
+    ecm_interfaces: bool = Field(True, description=(
+        "also run exactly the links of the two ECM interfaces (finding 12)"))
+    seeds: Seeds
+
+
+class SensitivityBlock(StudyBlock):
+    """``sensitivity``: Table 1, each parameter changed up and down by ``change``."""
+
+    enabled: bool
+    parameters: Literal["all"] | unique_list(str, min_length=1) = Field(
+        description="all, or a list of fiber.studies.paper.sensitivity.NAMES")
+    change: float = Field(gt=0, lt=1, description="relative change of each parameter")
+    seeds: Seeds
+
+
+class LengthTensionBlock(StudyBlock):
+    """``length_tension``: fixed-end stress against the mean SL at activation."""
+
+    enabled: bool
+    sl_activation_um: unique_list(field_type(FixedEnd, "sl_activation_um"), min_length=1)
+    seeds: Seeds
+
+
+class MeshCheckBlock(StudyBlock):
+    """``mesh_check``: myofibrils and sarcomeres both scaled (0.5 -> 5 x 100 of 10 x 200)."""
+
+    enabled: bool
+    scales: unique_list(Annotated[float, Field(gt=0)], min_length=1,
+                        description="mesh scales; scale 1 (the fixed-end runs) is always compared")
+    seeds: Seeds
+
+
+BLOCKS: dict[str, type[ConfigBlock]] = {
+    "passive": SeedsBlock, "fixed_end": SeedsBlock, "desmin_study": DesminBlock,
+    "sensitivity": SensitivityBlock, "length_tension": LengthTensionBlock,
+    "mesh_check": MeshCheckBlock}
 
 
 def number(x: Any) -> str:
@@ -58,36 +123,6 @@ def ecm_interface_fraction(n_myofibrils: int) -> str:
     """The fraction of links at the two ECM interfaces, 2 of the R + 1 (``nearest_ecm``), as the
     canonical number text of a path; it still gives exactly their 2 (N - 1) links."""
     return number(2.0 / (n_myofibrils + 1))
-
-
-def merged_config(*paths: str | Path) -> dict[str, Any]:
-    """Config files merged in order as Snakemake merges ``--configfile``: later files win, nested
-    blocks merge key by key (for the study objects' ``from_yaml``)."""
-    import yaml
-
-    def merge(into: dict, new: Mapping) -> None:
-        for k, v in new.items():
-            if isinstance(v, Mapping) and isinstance(into.get(k), dict):
-                merge(into[k], v)
-            else:
-                into[k] = v
-
-    config: dict[str, Any] = {}
-    for path in paths:
-        merge(config, yaml.safe_load(Path(path).read_text()) or {})
-    return config
-
-
-def settings(c: Mapping[str, Any]) -> tuple[Params, PassiveStretch, FixedEnd, str]:
-    """A config's parameter set, protocols and integrator, validated (errors name the key)."""
-    base = _create(Params, c.get("model") or {}, "model")
-    protocols = c["protocols"]
-    passive = _create(PassiveStretch, protocols["passive"] or {}, "protocols.passive")
-    fixed_end = _create(FixedEnd, protocols["fixed_end"] or {}, "protocols.fixed_end")
-    integrator = c.get("integrator", "default")
-    if integrator not in INTEGRATORS:
-        raise DesignError("integrator", f"unknown integrator {integrator!r}; allowed: {', '.join(INTEGRATORS)}")
-    return base, passive, fixed_end, integrator
 
 
 @dataclass(frozen=True)
@@ -102,66 +137,60 @@ class Run:
     spec: RunSpec   # without labels: exactly what the simulation depends on
 
 
-class Design:
+class Design(Study):
     """Every run of a configuration (``config/config.yaml`` layout), validated on creation."""
 
-    def __init__(self, config: Mapping[str, Any], runs_dir: str = "results/runs"):
-        self.config = config
-        self.runs_dir = runs_dir
-        self._validate(config)
+    OUT_DIR = "results/runs"
+
+    def __init__(self, config: Mapping[str, Any], runs_dir: str = OUT_DIR):
+        super().__init__(config, runs_dir)
+        self.runs_dir = self.out_dir
+        self.blocks = {key: block.parse(config.get(key), key) for key, block in BLOCKS.items()}
+        self._validate()
         self.runs: dict[str, Run] = {}  # every file the design writes
         self.members: dict[str, dict[str, dict]] = {st: {} for st in STUDIES}  # path -> labels
         self._register()
 
     @classmethod
-    def from_yaml(cls, path: str | Path, runs_dir: str = "results/runs") -> Design:
-        import yaml
-
-        return cls(yaml.safe_load(Path(path).read_text()), runs_dir=runs_dir)
+    def from_yaml(cls, *paths: str | Path, runs_dir: str = OUT_DIR) -> Design:
+        """The design of config files merged in order (:func:`~fiber.studies.base.merged_config`)."""
+        return cls(merged_config(*paths), runs_dir=runs_dir)
 
     # ------------------------------------------------------------ checks
-    def _validate(self, c: Mapping[str, Any]) -> None:
-        self.base, self.passive, self.fixed_end, self.integrator = settings(c)
-        n_fixed = c["fixed_end"]["seeds"]
-        self.seeds = {"passive": list(range(1, c["passive"]["seeds"] + 1)),
+    def _validate(self) -> None:
+        b = self.blocks
+        n_fixed = b["fixed_end"].seeds
+        self.seeds = {"passive": list(range(1, b["passive"].seeds + 1)),
                       "fixed-end": list(range(1, n_fixed + 1))}
         for study in ("desmin", "sensitivity", "length_tension", "mesh"):
-            block = SEED_BLOCKS[study]
-            n = c[block]["seeds"]
+            key = SEED_BLOCKS[study]
+            n = b[key].seeds
             if n > n_fixed:
-                raise DesignError(f"{block}.seeds", f"{n} exceeds fixed_end.seeds ({n_fixed}); the "
+                raise DesignError(f"{key}.seeds", f"{n} exceeds fixed_end.seeds ({n_fixed}); the "
                                   "study reuses the fixed-end wild-type/null runs of the same seeds")
-            self.seeds[study] = list(range(1, n + 1)) if c[block]["enabled"] else []
+            self.seeds[study] = list(range(1, n + 1)) if b[key].enabled else []
 
-        desmin = c["desmin_study"]
-        for i, f in enumerate(desmin["fractions"]):
-            if not 0.0 < float(f) < 1.0:
-                raise DesignError(f"desmin_study.fractions[{i}]",
-                                  f"{f} is not in (0, 1); 0 and 1 are the null and wild-type runs")
-        for i, p in enumerate(desmin["placements"]):
-            if p not in PLACEMENTS:
-                raise DesignError(f"desmin_study.placements[{i}]",
-                                  f"unknown placement {p!r}; known: {', '.join(PLACEMENTS)}")
-        self.fractions = [number(f) for f in desmin["fractions"]] if desmin["enabled"] else []
+        desmin = b["desmin_study"]
+        self.fractions = [number(f) for f in desmin.fractions] if desmin.enabled else []
         if len(set(self.fractions)) != len(self.fractions):
             raise DesignError("desmin_study.fractions", "fractions repeat")
-        self.placements = list(desmin["placements"]) if desmin["enabled"] else []
+        self.placements = list(desmin.placements) if desmin.enabled else []
         # the Discussion's "until all [ECM links] are present (~20 % desmin)": exactly the links
         # of the two ECM interfaces, 2 of the R + 1 interfaces (fiber.model.desmin, nearest_ecm)
         self.interface_fraction = (ecm_interface_fraction(self.base.n_myofibrils)
-                                   if desmin["enabled"] and desmin.get("ecm_interfaces", True) else None)
+                                   if desmin.enabled and desmin.ecm_interfaces else None)
 
-        sens = c["sensitivity"]
-        self.sensitivity_change = sens["change"]
-        if sens["parameters"] == "all":
+        sens = b["sensitivity"]
+        self.sensitivity_change = sens.change
+        if sens.parameters == "all":
             names = list(fsens.NAMES)
         else:
-            for i, name in enumerate(sens["parameters"]):
+            for i, name in enumerate(sens.parameters):
                 if name not in fsens.NAMES:
                     raise DesignError(f"sensitivity.parameters[{i}]", f"unknown parameter {name!r}; "
                                       f"known: {', '.join(fsens.NAMES)}")
-            names = list(sens["parameters"])
-        self.sensitivity_parameters = names if sens["enabled"] else []
+            names = list(sens.parameters)
+        self.sensitivity_parameters = names if sens.enabled else []
         for name in self.sensitivity_parameters:
             for d in fsens.DIRECTIONS:
                 try:
@@ -169,8 +198,8 @@ class Design:
                 except ParameterError as exc:
                     raise DesignError("sensitivity.change", f"{name} {d}: {exc}") from None
 
-        lt = c["length_tension"]
-        self.length_tension_points = [number(x) for x in lt["sl_activation_um"]] if lt["enabled"] else []
+        lt = b["length_tension"]
+        self.length_tension_points = [number(x) for x in lt.sl_activation_um] if lt.enabled else []
         for i, sl in enumerate(self.length_tension_points):
             self.length_tension_protocol(sl, key=f"length_tension.sl_activation_um[{i}]")
         # short of the fixed-end SL nothing pops and a point's 10 seeds take ~1.5 s, less than
@@ -180,15 +209,12 @@ class Design:
         self.length_tension_short = [sl for sl in self.length_tension_points if float(sl) < fixed_sl]
         self.length_tension_beyond = [sl for sl in self.length_tension_points if float(sl) > fixed_sl]
 
-        mesh = c["mesh_check"]
+        mesh = b["mesh_check"]
         # scale 1 (the fixed-end runs themselves) is always part of the comparison
-        self.mesh_scales = (sorted({number(s) for s in mesh["scales"]} | {"1"}, key=float)
-                            if mesh["enabled"] else [])
-        for i, s in enumerate(mesh["scales"] if mesh["enabled"] else []):
-            try:
-                check_fits(self.mesh_params(number(s)), self.integrator)
-            except ParameterError as exc:
-                raise DesignError(f"mesh_check.scales[{i}]", str(exc)) from None
+        self.mesh_scales = (sorted({number(s) for s in mesh.scales} | {"1"}, key=float)
+                            if mesh.enabled else [])
+        for i, s in enumerate(mesh.scales if mesh.enabled else []):
+            self.check_fits(self.mesh_params(number(s)), f"mesh_check.scales[{i}]")
 
     # ------------------------------------------------------------ what each run is
     def length_tension_protocol(self, sl: str, key: str = "length_tension") -> FixedEnd:
@@ -294,9 +320,3 @@ class Design:
         except KeyError:
             raise KeyError(f"{path}: not a run of this design") from None
 
-
-def _create(cls, values: Mapping[str, Any], key: str):
-    try:
-        return cls.create(**values)
-    except ParameterError as exc:
-        raise DesignError(key, str(exc)) from None

@@ -19,19 +19,53 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, get_args
 
-from fiber.errors import ParameterError
+from pydantic import Field
+
 from fiber.mesh import lattice_of
 from fiber.model.params import Params
-from fiber.numerics.memory import check_fits
-from fiber.studies.paper.design import DesignError, merged_config, settings
+from fiber.studies.base import (
+    ConfigBlock,
+    DesignError,
+    DrawnPlacement,
+    PartialFraction,
+    Seeds,
+    Study,
+    StudyBlock,
+    field_type,
+    unique_list,
+)
 from fiber.studies.specs import RunSpec
 
 KEY = "scale_study"
-GEOMETRIES = ("planar", "hexagonal")
+GEOMETRIES = get_args(Params.model_fields["geometry"].annotation)  # planar, hexagonal
 ECM_LINKS = "ecm_links"  # the condition of exactly the ECM links
+
+
+class LargeFiber(ConfigBlock):
+    """``scale_study.large``: the opt-in target scale_large (wild type and null fixed-end)."""
+
+    geometry: field_type(Params, "geometry") = "hexagonal"
+    n_myofibrils: field_type(Params, "n_myofibrils")
+    n_sarcomeres: field_type(Params, "n_sarcomeres")
+    seeds: unique_list(field_type(RunSpec, "seed"), min_length=1) = [1]
+
+
+class ScaleBlock(StudyBlock):
+    """``scale_study``: the paper's design on planar sheets and hexagonal bundles of growing size."""
+
+    planar: unique_list(field_type(Params, "n_myofibrils"),
+                        description="myofibril counts of the planar sheets") = []
+    hexagonal: unique_list(field_type(Params, "n_myofibrils"),
+                           description="myofibril counts of the hexagonal bundles") = []
+    n_sarcomeres: Annotated[field_type(Params, "n_sarcomeres") | None, Field(
+        description="sarcomeres of every fiber; default the model's")] = None
+    seeds: Seeds = 10
+    fractions: unique_list(PartialFraction) = [0.01, 0.1, 0.5]
+    placements: unique_list(DrawnPlacement) = ["ecm", "random", "central"]
+    ecm_interfaces: bool = Field(True, description="also exactly the fiber's ECM links (finding 12)")
+    large: LargeFiber | None = None
 
 
 @dataclass(frozen=True)
@@ -54,46 +88,34 @@ class Condition:
     placement: str
 
 
-class ScaleStudy:
+class ScaleStudy(Study):
     """Fibers, conditions and run files of the scale study (config validated)."""
 
-    def __init__(self, config: Mapping[str, Any], out_dir: str = "results/scale"):
-        self.out_dir = out_dir
+    OUT_DIR = "results/scale"
+
+    def __init__(self, config: Mapping[str, Any], out_dir: str = OUT_DIR):
+        super().__init__(config, out_dir)
         self._batches: dict[bool, dict[str, list[tuple[str, RunSpec]]]] = {}
-        c = config.get(KEY) or {}
-        self.enabled = bool(c.get("enabled", False))
-        self.base, self.passive, self.fixed_end, self.integrator = settings(config)
+        c = ScaleBlock.parse(config.get(KEY), KEY)
+        self.enabled = c.enabled
         if not self.enabled:
             self.fibers, self.large, self.seeds, self.large_seeds = [], [], [], []
             return
-        n_sarc = int(c.get("n_sarcomeres", self.base.n_sarcomeres))
-        self.fibers = [Fiber(g, int(r), n_sarc) for g in GEOMETRIES for r in c.get(g, [])]
+        n_sarc = c.n_sarcomeres if c.n_sarcomeres is not None else self.base.n_sarcomeres
+        self.fibers = [Fiber(g, r, n_sarc) for g in GEOMETRIES for r in getattr(c, g)]
         if not self.fibers:
             raise DesignError(KEY, "give myofibril counts under planar and/or hexagonal")
-        seeds = c.get("seeds", 10)
-        self.seeds = list(range(1, seeds + 1)) if isinstance(seeds, int) else [int(s) for s in seeds]
-        self.fractions = [float(f) for f in c.get("fractions", [0.01, 0.1, 0.5])]
-        self.placements = list(c.get("placements", ["ecm", "random", "central"]))
-        self.ecm_interfaces = bool(c.get("ecm_interfaces", True))
-        large = c.get("large") or {}
-        self.large = ([Fiber(large.get("geometry", "hexagonal"), int(large["n_myofibrils"]),
-                             int(large["n_sarcomeres"]))] if large else [])
-        self.large_seeds = [int(s) for s in large.get("seeds", [1])] if large else []
+        self.seeds = list(range(1, c.seeds + 1))
+        self.fractions = [float(f) for f in c.fractions]
+        self.placements = list(c.placements)
+        self.ecm_interfaces = c.ecm_interfaces
+        large = c.large
+        self.large = [Fiber(large.geometry, large.n_myofibrils, large.n_sarcomeres)] if large else []
+        self.large_seeds = list(large.seeds) if large else []
         for fiber in self.fibers:
-            self._check(fiber, f"{KEY}.{fiber.geometry}")
+            self.check_fits(self.params(fiber), f"{KEY}.{fiber.geometry}")
         for fiber in self.large:
-            self._check(fiber, f"{KEY}.large")
-
-    @classmethod
-    def from_yaml(cls, *paths: str | Path, out_dir: str = "results/scale") -> ScaleStudy:
-        """The study of config files merged in order (:func:`fiber.studies.paper.design.merged_config`)."""
-        return cls(merged_config(*paths), out_dir)
-
-    def _check(self, fiber: Fiber, key: str) -> None:
-        try:
-            check_fits(self.params(fiber), self.integrator)
-        except ParameterError as exc:
-            raise DesignError(key, str(exc)) from None
+            self.check_fits(self.params(fiber), f"{KEY}.large")
 
     # ------------------------------------------------------------ what each run is
     def params(self, fiber: Fiber) -> Params:
