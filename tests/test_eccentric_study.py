@@ -52,11 +52,11 @@ def test_disabled_study_has_no_runs():
 
 @pytest.mark.parametrize("block, key", [
     ({"protocol": {"strain": 2.0}}, "eccentric_study.protocol"),
-    ({"protocol": {"sl_activation_um": 4.0}, "strains": [0.5]}, "eccentric_study.strains"),
-    ({"placements": ["nowhere"]}, "eccentric_study.placements"),
-    ({"fractions": [1.5]}, "eccentric_study.fractions"),
-    ({"fractions": [1.0]}, "eccentric_study.fractions"),      # that is wild type
-    ({"damage_controls": [-0.1]}, "eccentric_study.damage_controls"),
+    ({"protocol": {"sl_activation_um": 4.0}, "strains": [0.5]}, "eccentric_study.strains[0]"),
+    ({"placements": ["nowhere"]}, "eccentric_study.placements[0]"),
+    ({"fractions": [1.5]}, "eccentric_study.fractions[0]"),
+    ({"fractions": [1.0]}, "eccentric_study.fractions[0]"),      # that is wild type
+    ({"damage_controls": [-0.1]}, "eccentric_study.damage_controls[0]"),
     ({"n_myofibrils": 10 ** 7, "n_sarcomeres": 10 ** 4}, "eccentric_study.n_myofibrils"),
 ])
 def test_bad_config_names_its_key(block, key):

@@ -119,8 +119,10 @@ def _message(err: dict) -> str:
 def design_error(exc: ValidationError, key: str) -> DesignError:
     """The error of a refused block, naming the deepest key refused (in a union, the member
     that got furthest)."""
-    err = max(exc.errors(), key=lambda e: sum(1 for p in e["loc"] if isinstance(p, int)
-                                                or str(p).isidentifier()))
+    errors = exc.errors()
+    depth = [sum(1 for p in e["loc"] if isinstance(p, int) or str(p).isidentifier()) for e in errors]
+    # the last of the deepest: pydantic lists a union's members in order, the literal first
+    err = errors[max(range(len(errors)), key=lambda i: (depth[i], i))]
     return DesignError(_loc_key(key, err["loc"]), _message(err))
 
 

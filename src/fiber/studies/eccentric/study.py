@@ -23,22 +23,50 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
-from pydantic import ValidationError
+from pydantic import Field, ValidationError
 
 from fiber.errors import ParameterError
 from fiber.model.params import Params
 from fiber.model.protocols import Eccentric
-from fiber.numerics.memory import check_fits
-from fiber.numerics.solvers import INTEGRATORS
-from fiber.studies.paper.design import DesignError, merged_config, number
+from fiber.studies.base import (
+    DRAWN_PLACEMENTS,
+    DesignError,
+    DrawnPlacement,
+    PartialFraction,
+    Seeds,
+    Study,
+    StudyBlock,
+    field_type,
+    unique_list,
+)
+from fiber.studies.paper.design import number
 from fiber.studies.specs import RunSpec
 
 KEY = "eccentric_study"
-PLACEMENTS = ("random", "ecm", "central")
+PLACEMENTS = DRAWN_PLACEMENTS
 FAMILIES = ("grid", "content", "controls")
+
+
+class EccentricBlock(StudyBlock):
+    """``eccentric_study``: repeated lengthening contractions of wild type, null and the Fig 7
+    partial contents; strains, speeds and damage fractions share the protocol's ranges."""
+
+    n_myofibrils: field_type(Params, "n_myofibrils") = 5
+    n_sarcomeres: field_type(Params, "n_sarcomeres") = 100
+    seeds: Seeds = 10
+    protocol: dict[str, Any] | None = Field(None, description=(
+        "fiber.model.protocols.Eccentric fields; strain and speed here are those of the content "
+        "and control series"))
+    strains: unique_list(field_type(Eccentric, "strain"), min_length=1,
+                         description="grid strains; default the protocol's") | None = None
+    speeds_L_per_s: unique_list(field_type(Eccentric, "speed_L_per_s"), min_length=1,
+                                description="grid speeds; default the protocol's") | None = None
+    fractions: unique_list(PartialFraction) = []
+    placements: unique_list(DrawnPlacement) = list(DRAWN_PLACEMENTS)
+    damage_controls: unique_list(field_type(Eccentric, "damage_fraction"), description=(
+        "damage fractions of the wild-type and null control runs (0 = the law off)")) = []
 
 
 @dataclass(frozen=True)
@@ -61,65 +89,41 @@ class Condition:
         return f"{self.case}/{self.label}"
 
 
-class EccentricStudy:
+class EccentricStudy(Study):
     """Conditions, seeds and run files of the eccentric study (config validated)."""
 
-    def __init__(self, config: Mapping[str, Any], out_dir: str = "results/eccentric"):
-        self.out_dir = out_dir
-        c = config.get(KEY) or {}
-        self.enabled = bool(c.get("enabled", False))
-        self.integrator = config.get("integrator", "default")
-        if self.integrator not in INTEGRATORS:
-            raise DesignError("integrator", f"unknown integrator {self.integrator!r}; "
-                              f"allowed: {', '.join(INTEGRATORS)}")
+    OUT_DIR = "results/eccentric"
+
+    def __init__(self, config: Mapping[str, Any], out_dir: str = OUT_DIR):
+        super().__init__(config, out_dir)
+        c = EccentricBlock.parse(config.get(KEY), KEY)
+        self.enabled = c.enabled
         self._batches: dict[str, list[tuple[str, RunSpec]]] | None = None
         if not self.enabled:
             self.conditions, self.seeds = [], []
             return
-        model = dict(config.get("model") or {})
-        model.update(n_myofibrils=int(c.get("n_myofibrils", 5)), n_sarcomeres=int(c.get("n_sarcomeres", 100)))
         try:
-            self.params = Params.create(**model)
+            self.params = self.base.replace(n_myofibrils=c.n_myofibrils, n_sarcomeres=c.n_sarcomeres)
         except ParameterError as exc:
             raise DesignError(f"{KEY}.n_myofibrils / model", str(exc)) from None
         try:
-            self.protocol = Eccentric(**(c.get("protocol") or {}))
+            self.protocol = Eccentric(**(c.protocol or {}))
         except ValidationError as exc:
             raise DesignError(f"{KEY}.protocol", str(ParameterError.from_pydantic(exc, "protocol"))) from None
-        seeds = c.get("seeds", 10)
-        self.seeds = list(range(1, seeds + 1)) if isinstance(seeds, int) else [int(s) for s in seeds]
-        self.strains = [float(s) for s in c.get("strains", [self.protocol.strain])]
-        self.speeds = [float(v) for v in c.get("speeds_L_per_s", [self.protocol.speed_L_per_s])]
-        self.fractions = [float(f) for f in c.get("fractions", [])]
-        self.placements = list(c.get("placements", PLACEMENTS))
-        self.controls = [float(d) for d in c.get("damage_controls", [])]
-        bad = [p for p in self.placements if p not in PLACEMENTS]
-        if bad:
-            raise DesignError(f"{KEY}.placements", f"unknown {bad}; allowed: {', '.join(PLACEMENTS)}")
-        # partial contents only: 0 and 1 are the null and wild type every series already has
-        for key, values, ok, allowed in (
-                ("strains", self.strains, lambda v: 0 < v <= 0.6, "(0, 0.6]"),
-                ("speeds_L_per_s", self.speeds, lambda v: 0 < v <= 10, "(0, 10]"),
-                ("fractions", self.fractions, lambda v: 0 < v < 1, "(0, 1)"),
-                ("damage_controls", self.controls, lambda v: 0 <= v <= 1, "[0, 1]")):
-            out = [v for v in values if not ok(v)]
-            if out:
-                raise DesignError(f"{KEY}.{key}", f"values {out} outside {allowed}")
-        for strain in self.strains:  # the stretched fiber's SL limit
+        self.seeds = list(range(1, c.seeds + 1))
+        self.strains = [float(s) for s in (c.strains or [self.protocol.strain])]
+        self.speeds = [float(v) for v in (c.speeds_L_per_s or [self.protocol.speed_L_per_s])]
+        self.fractions = [float(f) for f in c.fractions]
+        self.placements = list(c.placements)
+        self.controls = [float(d) for d in c.damage_controls]
+        for i, strain in enumerate(self.strains):  # the stretched fiber's SL limit
             try:
                 Eccentric(**{**self.protocol.model_dump(), "strain": strain})
             except ValidationError as exc:
-                raise DesignError(f"{KEY}.strains", str(ParameterError.from_pydantic(exc, "protocol"))) from None
-        try:
-            check_fits(self.params, self.integrator)
-        except ParameterError as exc:
-            raise DesignError(f"{KEY}.n_myofibrils", str(exc)) from None
+                raise DesignError(f"{KEY}.strains[{i}]",
+                                  str(ParameterError.from_pydantic(exc, "protocol"))) from None
+        self.check_fits(self.params, f"{KEY}.n_myofibrils")
         self.conditions = self._conditions()
-
-    @classmethod
-    def from_yaml(cls, *paths: str | Path, out_dir: str = "results/eccentric") -> EccentricStudy:
-        """The study of config files merged in order (:func:`fiber.studies.paper.design.merged_config`)."""
-        return cls(merged_config(*paths), out_dir)
 
     # ------------------------------------------------------------ what each run is
     @property

@@ -101,8 +101,7 @@ def candidates(points: pd.DataFrame, n: int = 3) -> list[dict[str, Any]]:
 
 def n_candidates(study: GlobalStudy) -> int:
     """``global_sensitivity.calibration.candidates`` (default 3): sampled sets checked beside the proposal."""
-    block = (study.config.get("global_sensitivity") or {}).get("calibration") or {}
-    return int(block.get("candidates", 3))
+    return study.block.calibration.candidates
 
 
 def _plain(v: Any) -> Any:

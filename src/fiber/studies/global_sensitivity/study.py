@@ -27,18 +27,69 @@ import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
+from pydantic import Field, field_validator
 
 from fiber.errors import ParameterError
 from fiber.model.params import Params
+from fiber.studies.base import ConfigBlock, DesignError, Seeds, Study, StudyBlock, unique_list
 from fiber.studies.global_sensitivity import factors as ff
 from fiber.studies.global_sensitivity.evaluate import FINDINGS, OUTPUTS, PointResult, evaluate_point
-from fiber.studies.paper.design import DesignError, merged_config, settings
 
 STAGES = ("default", "morris", "sobol")  # the base parameter set's point, screening, indices
 KEY = "global_sensitivity"
+
+
+FactorNames = unique_list(str, min_length=2, description="names of fiber.studies.global_sensitivity.factors.NAMES")
+
+
+class MorrisBlock(ConfigBlock):
+    """``global_sensitivity.morris``: the screening, trajectories x (factors + 1) points."""
+
+    trajectories: int = Field(5, ge=2, le=1000)
+    levels: int = Field(4, ge=2, le=20)
+    seed: int = Field(1, ge=0, description="seed of the sample")
+
+
+class SobolBlock(ConfigBlock):
+    """``global_sensitivity.sobol``: first and total indices, base_samples x (factors + 2) points."""
+
+    enabled: bool = True
+    base_samples: int = Field(16, ge=2, description="a power of 2")
+    factors: Literal["auto"] | FactorNames = Field("auto", description=(
+        "auto (the leading n_factors of the screening), or a list of factor names"))
+    n_factors: int | None = Field(None, ge=2, description="default min(6, screened factors)")
+    seed: int = Field(1, ge=0, description="seed of the sample")
+
+    @field_validator("base_samples")
+    @classmethod
+    def _power_of_2(cls, n: int) -> int:
+        if n & (n - 1):
+            raise ValueError(f"{n} is not a power of 2 (>= 2), which Saltelli's scheme with a "
+                             "Sobol sequence needs")
+        return n
+
+
+class CalibrationBlock(ConfigBlock):
+    """``global_sensitivity.calibration``: a set proposed from every point, checked by simulation."""
+
+    enabled: bool = True
+    seeds: Seeds = 10
+    seed: int = Field(1, ge=0, description="seed of the optimiser")
+    candidates: int = Field(3, ge=0, le=20, description="sampled sets checked beside the proposal")
+
+
+class GlobalBlock(StudyBlock):
+    """``global_sensitivity``: Morris screening, Sobol indices and a joint calibration."""
+
+    factors: Literal["all"] | FactorNames = Field("all", description=(
+        "all, or a list of fiber.studies.global_sensitivity.factors.NAMES"))
+    seeds: Seeds = Field(2, description="seeds per point (1..n), common to all points")
+    morris: MorrisBlock = MorrisBlock()
+    sobol: SobolBlock = SobolBlock()
+    calibration: CalibrationBlock = CalibrationBlock()
 
 
 @dataclass(frozen=True)
@@ -49,40 +100,33 @@ class Point:
     overrides: dict[str, Any]        # Params fields (base model + factors)
 
 
-class GlobalStudy:
+class GlobalStudy(Study):
     """Factors, samples and point files of the global sensitivity study (config validated)."""
 
-    def __init__(self, config: Mapping[str, Any], out_dir: str = "results/global"):
-        self.config = config
-        self.out_dir = out_dir
+    OUT_DIR = "results/global"
+
+    def __init__(self, config: Mapping[str, Any], out_dir: str = OUT_DIR):
+        super().__init__(config, out_dir)
         self._points: dict[tuple, list[Point]] = {}
-        c = config.get(KEY) or {}
-        self.enabled = bool(c.get("enabled", False))
-        self.base, self.passive, self.fixed_end, self.integrator = settings(config)
+        c = GlobalBlock.parse(config.get(KEY), KEY)
+        self.block = c
+        self.enabled = c.enabled
         if not self.enabled:
             return
         try:
-            self.factors = ff.select(c.get("factors", "all"))
+            self.factors = ff.select(c.factors)
         except KeyError as exc:
             raise DesignError(f"{KEY}.factors", exc.args[0]) from None
         if len(self.factors) < 2:
             raise DesignError(f"{KEY}.factors", "at least 2 factors are needed")
-        self.seeds = list(range(1, int(c.get("seeds", 2)) + 1))
-        m = c.get("morris") or {}
-        self.morris = {"trajectories": int(m.get("trajectories", 5)), "levels": int(m.get("levels", 4)),
-                       "seed": int(m.get("seed", 1))}
-        s = c.get("sobol") or {}
-        self.sobol = {"enabled": bool(s.get("enabled", True)), "base_samples": int(s.get("base_samples", 16)),
-                      "factors": s.get("factors", "auto"),
-                      "n_factors": int(s.get("n_factors", min(6, len(self.factors)))),
-                      "seed": int(s.get("seed", 1))}
-        cal = c.get("calibration") or {}
-        self.calibration = {"enabled": bool(cal.get("enabled", True)), "seeds": int(cal.get("seeds", 10)),
-                            "seed": int(cal.get("seed", 1))}
-        n = self.sobol["base_samples"]
-        if n < 2 or n & (n - 1):
-            raise DesignError(f"{KEY}.sobol.base_samples", f"{n} is not a power of 2 (>= 2), which "
-                              "Saltelli's scheme with a Sobol sequence needs")
+        self.seeds = list(range(1, c.seeds + 1))
+        m, s = c.morris, c.sobol
+        self.morris = {"trajectories": m.trajectories, "levels": m.levels, "seed": m.seed}
+        self.sobol = {"enabled": s.enabled, "base_samples": s.base_samples, "factors": s.factors,
+                      "n_factors": min(6, len(self.factors)) if s.n_factors is None else s.n_factors,
+                      "seed": s.seed}
+        cal = c.calibration
+        self.calibration = {"enabled": cal.enabled, "seeds": cal.seeds, "seed": cal.seed}
         if self.sobol["factors"] != "auto":
             try:
                 ff.select(self.sobol["factors"])
@@ -99,11 +143,6 @@ class GlobalStudy:
             except ParameterError as exc:
                 raise DesignError(f"{KEY}.factors", f"the {'lower' if i == 0 else 'upper'} corner of "
                                   f"the factor ranges is not a valid parameter set: {exc}") from None
-
-    @classmethod
-    def from_yaml(cls, *paths: str | os.PathLike, out_dir: str = "results/global") -> GlobalStudy:
-        """Merge config files as Snakemake does with ``--configfile`` (later files win)."""
-        return cls(merged_config(*paths), out_dir=out_dir)
 
     # ------------------------------------------------------------ problem and sample
     def stage_factors(self, stage: str, selected: Sequence[str] | None = None) -> tuple[ff.Factor, ...]:
