@@ -379,8 +379,9 @@ def _parts(key) -> tuple[str, ...]:
 
 @pytest.mark.parametrize("edit, key", BAD_CONFIGS)
 def test_bad_config_is_rejected_naming_the_key(edit, key):
-    """The Snakefile's checks in order, in this process: the schema (Snakemake's validate, as
-    the Snakefile calls it), then fiber.studies.config.check_config."""
+    """The Snakefile's checks in order, in this process: fiber.studies.config.check_config (the
+    config models and the studies), then the schema generated from those models (Snakemake's
+    validate, as the Snakefile calls it)."""
     from snakemake.exceptions import WorkflowError
     from snakemake.utils import validate
 
@@ -390,8 +391,8 @@ def test_bad_config_is_rejected_naming_the_key(edit, key):
     cfg = merged_config(REPO / "config" / "config.yaml", REPO / "config" / "smoke.yaml")
     edit(cfg)  # the smoke config's values win the merge key by key, so this is the edited file
     with pytest.raises((WorkflowError, DesignError)) as exc:
-        validate(cfg, str(REPO / "workflow" / "schemas" / "config.schema.yaml"))
         check_config(cfg)
+        validate(cfg, str(REPO / "workflow" / "schemas" / "config.schema.yaml"))
     for part in _parts(key):
         assert part in str(exc.value)
 

@@ -145,7 +145,9 @@ if DESIGN.length_tension_short:
             "../envs/fiber.yaml"
         params:
             code=script_code("simulate.py"),
-            specs=batch_specs("length_tension", DESIGN.length_tension_short, "{condition}"),
+            specs=batch_specs(
+                "length_tension", DESIGN.length_tension_short, "{condition}"
+            ),
         script:
             "../scripts/simulate.py"
 

@@ -127,9 +127,10 @@ def design_error(exc: ValidationError, key: str) -> DesignError:
 
 
 class ConfigBlock(BaseModel):
-    """One block of the config: unknown keys refused, values checked, defaults filled."""
+    """One block of the config: unknown keys refused, values checked, defaults filled. Strict,
+    as the JSON schema generated from it is: ``"yes"`` is no boolean, ``"3"`` no number."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
 
     @classmethod
     def parse(cls: type[T], values: Mapping[str, Any] | None, key: str) -> T:
