@@ -147,7 +147,8 @@ class StudyBlock(ConfigBlock):
     enabled: bool = Field(False, description="run this study")
 
 
-def _create(cls, values: Mapping[str, Any] | None, key: str):
+def create_checked(cls, values: Mapping[str, Any] | None, key: str):
+    """``cls.create(**values)`` (Params, a protocol), its ParameterError naming the config key."""
     try:
         return cls.create(**(values or {}))
     except ParameterError as exc:
@@ -156,10 +157,10 @@ def _create(cls, values: Mapping[str, Any] | None, key: str):
 
 def settings(config: Mapping[str, Any]) -> tuple[Params, PassiveStretch, FixedEnd, str]:
     """A config's parameter set, protocols and integrator, validated (errors name the key)."""
-    base = _create(Params, config.get("model"), "model")
+    base = create_checked(Params, config.get("model"), "model")
     protocols = config.get("protocols") or {}
-    passive = _create(PassiveStretch, protocols.get("passive"), "protocols.passive")
-    fixed_end = _create(FixedEnd, protocols.get("fixed_end"), "protocols.fixed_end")
+    passive = create_checked(PassiveStretch, protocols.get("passive"), "protocols.passive")
+    fixed_end = create_checked(FixedEnd, protocols.get("fixed_end"), "protocols.fixed_end")
     try:
         integrator = _known_integrator(config.get("integrator", "default"))
     except ValueError as exc:
@@ -171,16 +172,22 @@ def settings(config: Mapping[str, Any]) -> tuple[Params, PassiveStretch, FixedEn
 class Study:
     """The base of a study object built from the workflow's config (validated on creation).
 
-    Subclasses name their output folder (``OUT_DIR``) and build their runs from
-    ``self.base``, ``self.passive``, ``self.fixed_end`` and ``self.integrator``.
+    Subclasses name their output folder (``OUT_DIR``) and, a study with a block of its own, its
+    key and model (``KEY``, ``BLOCK``: then ``self.block`` and ``self.enabled``); they build
+    their runs from ``self.base``, ``self.passive``, ``self.fixed_end`` and ``self.integrator``.
     """
 
     OUT_DIR: ClassVar[str]
+    KEY: ClassVar[str | None] = None
+    BLOCK: ClassVar[type[StudyBlock] | None] = None
 
     def __init__(self, config: Mapping[str, Any], out_dir: str | None = None):
         self.config = config
         self.out_dir = self.OUT_DIR if out_dir is None else out_dir
         self.base, self.passive, self.fixed_end, self.integrator = settings(config)
+        if self.BLOCK is not None:
+            self.block = self.BLOCK.parse(config.get(self.KEY), self.KEY)
+            self.enabled = self.block.enabled
 
     @classmethod
     def from_config(cls, config: Mapping[str, Any], out_dir: str | None = None):

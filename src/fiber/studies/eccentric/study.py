@@ -92,12 +92,11 @@ class Condition:
 class EccentricStudy(Study):
     """Conditions, seeds and run files of the eccentric study (config validated)."""
 
-    OUT_DIR = "results/eccentric"
+    OUT_DIR, KEY, BLOCK = "results/eccentric", KEY, EccentricBlock
 
     def __init__(self, config: Mapping[str, Any], out_dir: str = OUT_DIR):
         super().__init__(config, out_dir)
-        c = EccentricBlock.parse(config.get(KEY), KEY)
-        self.enabled = c.enabled
+        c = self.block
         self._batches: dict[str, list[tuple[str, RunSpec]]] | None = None
         if not self.enabled:
             self.conditions, self.seeds = [], []

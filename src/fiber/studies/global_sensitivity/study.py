@@ -103,14 +103,12 @@ class Point:
 class GlobalStudy(Study):
     """Factors, samples and point files of the global sensitivity study (config validated)."""
 
-    OUT_DIR = "results/global"
+    OUT_DIR, KEY, BLOCK = "results/global", KEY, GlobalBlock
 
     def __init__(self, config: Mapping[str, Any], out_dir: str = OUT_DIR):
         super().__init__(config, out_dir)
         self._points: dict[tuple, list[Point]] = {}
-        c = GlobalBlock.parse(config.get(KEY), KEY)
-        self.block = c
-        self.enabled = c.enabled
+        c = self.block
         if not self.enabled:
             return
         try:

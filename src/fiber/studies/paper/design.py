@@ -37,7 +37,7 @@ from fiber.studies.base import (
     Seeds,
     Study,
     StudyBlock,
-    _create,
+    create_checked,
     field_type,
     merged_config,
     settings,
@@ -218,7 +218,7 @@ class Design(Study):
 
     # ------------------------------------------------------------ what each run is
     def length_tension_protocol(self, sl: str, key: str = "length_tension") -> FixedEnd:
-        return _create(FixedEnd, {**self.fixed_end.model_dump(), "sl_activation_um": float(sl)}, key)
+        return create_checked(FixedEnd, {**self.fixed_end.model_dump(), "sl_activation_um": float(sl)}, key)
 
     def mesh_params(self, scale: str) -> Params:
         s = float(scale)

@@ -91,13 +91,12 @@ class Condition:
 class ScaleStudy(Study):
     """Fibers, conditions and run files of the scale study (config validated)."""
 
-    OUT_DIR = "results/scale"
+    OUT_DIR, KEY, BLOCK = "results/scale", KEY, ScaleBlock
 
     def __init__(self, config: Mapping[str, Any], out_dir: str = OUT_DIR):
         super().__init__(config, out_dir)
         self._batches: dict[bool, dict[str, list[tuple[str, RunSpec]]]] = {}
-        c = ScaleBlock.parse(config.get(KEY), KEY)
-        self.enabled = c.enabled
+        c = self.block
         if not self.enabled:
             self.fibers, self.large, self.seeds, self.large_seeds = [], [], [], []
             return
