@@ -45,8 +45,8 @@ def test_default_converges_to_the_paper_limit():
 
 
 def test_pop_factor_applies_only_while_a_sarcomere_pops():
-    """pop_factor scales the tolerances while an active CE lengthens faster than Vmax (docs/model.md
-    N-3). Activated at 3.4 um the 3 x 10 fiber pops no sarcomere (its passive stretch moves some
+    """pop_factor scales the tolerances while an active CE lengthens faster than Vmax
+    (N-3). Activated at 3.4 um the 3 x 10 fiber pops no sarcomere (its passive stretch moves some
     CEs faster than Vmax, but they are inactive): any factor gives the same run, bit for bit.
     At 3.6 um sarcomeres pop: a tighter tolerance takes more steps, the default 16 fewer."""
     def run(sl_um, factor):

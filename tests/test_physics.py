@@ -191,7 +191,7 @@ def test_sarcomere_lengths_and_mean_sl_by_hand():
 
 def test_stagger_by_hand_on_a_planar_sheet():
     """|x_b - x_a| over laterally adjacent myofibril Z-disks, averaged per Z-disk column
-    (Simulations); the ECM rows carry no Z-disks (docs/model.md M-14)."""
+    (Simulations); the ECM rows carry no Z-disks (M-14)."""
     _, mesh, lattice, g = _aligned("planar", 3)
     assert np.array_equal(obs.stagger_per_zdisk(_flat(g), mesh, lattice.neighbours), np.zeros(5))
     g[_row_of(mesh, 2), 2] += 0.3   # the middle myofibril: both of its pairs

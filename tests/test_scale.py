@@ -176,7 +176,7 @@ def test_scale_smoke_workflow(tmp_path):
 
 def _two_forces(deficit: dict, atts: dict, seeds=range(1, 7)) -> pd.DataFrame:
     """Synthetic runs whose myofibril stress and total (myofibril + ECM) stress differ, as in
-    the model (docs/model.md M-13): per fiber (geometry, R) the null deficit (%) of each,
+    the model (M-13): per fiber (geometry, R) the null deficit (%) of each,
     ``(myofibril, total)``, and per partial condition the attenuation of each."""
     rng = np.random.default_rng(1)
     rows = []
@@ -223,7 +223,7 @@ def test_fiber_summary_and_attenuation_keep_the_two_forces_apart():
 
 
 def test_verdicts_judge_the_myofibril_force():
-    """C1 and C3 (docs/model.md S-1, S-3) on the myofibril stress, the paper's: with the total
+    """C1 and C3 (S-1, S-3) on the myofibril stress, the paper's: with the total
     stress telling the opposite story (no null deficit, as in the model where the ECM takes
     up the load; the bundle's ECM-link restoration smaller, the placements reversed), the
     verdicts follow the myofibril one."""

@@ -271,3 +271,15 @@ def test_finding_1_holds_the_deficit_between_10_and_30_percent(null_kPa, verdict
         assert row["verdict"] == verdict, (force, row["model"])
         assert row["model"].startswith(f"{100 * (1 - null_kPa / WT_KPA):.0f}")
     assert (report.drop([f"1 [{f} force]" for f in ("myofibril", "total")])["verdict"] == "pass").all()
+
+
+def test_reading_ranges_come_from_the_parameter_set(monkeypatch):
+    from fiber.model.parameter_sets import meyer2010
+
+    # one reading per range of the parameter set, and none without one
+    assert {c.name for c in validation.CHOICES} == set(meyer2010.PLAUSIBLE_READINGS)
+    name = validation.CHOICES[0].name
+    monkeypatch.setitem(meyer2010.PLAUSIBLE_READINGS, name, (0.0, 1e-6, "edited"))
+    table = validation.parameter_choices(fiber.Params()).set_index("quantity")
+    row = table.loc[validation.CHOICES[0].quantity]
+    assert (row["plausible"], row["within"], row["basis"]) == ("0-1e-06", False, "edited")
