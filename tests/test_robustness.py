@@ -178,6 +178,63 @@ def test_a_folder_that_cannot_be_made_is_named(tmp_path, capsys):
     assert status == 2 and str(out) in err and "Traceback" not in err
 
 
+# ---------------------------------------------------------------- the step watch (N-4)
+
+# a desmin filament 1 mm thick (within P-4's limits, 1e10 x too stiff) collapses the steps
+STIFF = TINY.replace(desmin_filament_diameter_nm=1e6)
+
+
+def test_the_step_loop_handed_back_in_chunks_gives_the_same_run_bit_for_bit(monkeypatch):
+    from fiber.numerics.solvers import implicit
+
+    reference = fiber.simulate(SHORT, TINY, "null", seed=2)
+    monkeypatch.setattr(implicit, "CHUNK_ATTEMPTS", 3)  # back to Python every 3 attempts
+    chunked = fiber.simulate(SHORT, TINY, "null", seed=2)
+    assert chunked.summary["n_steps"] == reference.summary["n_steps"] > 3
+    for table in ("time_series", "stagger", "sl_trace", "sarcomeres"):
+        a, b = getattr(reference, table), getattr(chunked, table)
+        assert a.equals(b), table
+
+
+def test_a_collapsing_step_size_is_said_while_the_run_goes_on_and_a_budget_stops_it():
+    from fiber.errors import StepSizeWarning
+
+    with pytest.warns(StepSizeWarning, match=r"the step size collapsed: .* mean step .* s .*"
+                      r"node at row \d+, column \d+ sets the step.*Ctrl-C stops it"):
+        with pytest.raises(fiber.SimulationError, match="step budget exhausted .*max_steps 30,000"):
+            fiber.simulate(SHORT, STIFF, "wt", seed=1, max_steps=30_000)
+
+
+def test_plausible_runs_never_warn_of_the_step_size():
+    from fiber.errors import StepSizeWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", StepSizeWarning)
+        fiber.simulate(fiber.FixedEnd(sl_activation_um=3.6, activation_duration_s=1.0),
+                       fiber.Params(n_myofibrils=4, n_sarcomeres=20), "wt", seed=1)  # it pops
+
+
+def test_cli_says_the_steps_collapsed_and_ctrl_c_stops_the_run(tmp_path):
+    out = tmp_path / "stiff.parquet"
+    proc = subprocess.Popen([FIBER, "run", "fixed-end", "--no-progress", "--myofibrils", "2",
+                             "--sarcomeres", "6", "--param", "desmin_filament_diameter_nm=1e6",
+                             "--protocol-param", "activation_duration_s=0.5", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    lines = []
+    deadline = time.monotonic() + 240
+    while time.monotonic() < deadline:
+        line = proc.stderr.readline()
+        lines.append(line)
+        if "fiber: warning: the step size collapsed" in line or not line:
+            break
+    assert "fiber: warning: the step size collapsed" in lines[-1], lines
+    assert proc.poll() is None  # still running: the user decides
+    proc.send_signal(signal.SIGINT)
+    _, rest = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and rest.strip().splitlines()[-1] == "fiber: interrupted"
+    assert not out.exists()
+
+
 # ---------------------------------------------------------------- every numeric field, tiny to huge
 
 from hypothesis import HealthCheck, given, settings  # noqa: E402
@@ -236,7 +293,8 @@ def test_any_single_value_gives_a_finite_result_or_the_projects_error(compiled_k
             protocol = target.create(**{**PROTOCOLS[target].model_dump(), name: value})
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # implausible values warn: that is their purpose
-            result = fiber.simulate(protocol, params, "wt", seed=1)
+            # a collapsing step size (N-4) goes on until stopped: here the budget stops it
+            result = fiber.simulate(protocol, params, "wt", seed=1, max_steps=100_000)
     except (fiber.ParameterError, fiber.SimulationError):
         return
     finally:

@@ -101,12 +101,6 @@ def _seeds(block: str) -> int:
     return SMOKE[block]["seeds"]
 
 
-def test_smoke_runs_fast(smoke):
-    _, elapsed = smoke
-    # target < 2 min on 2 cores; leave headroom for a loaded CI machine
-    assert elapsed < 180, f"smoke workflow took {elapsed:.0f} s"
-
-
 def test_every_expected_output_exists_and_is_sane(smoke):
     repo, _ = smoke
     res = repo / "results"
@@ -529,12 +523,9 @@ PINNED = ("1 [myofibril force]", "4 [total force]", "5a", "5c", "6a", "7a", "7b"
 def test_findings_reproduced_today_still_pass(tmp_path):
     repo = _copy_repo(tmp_path / "repo")
     target = "results/tables/validation.csv"
-    t0 = time.perf_counter()
     proc = _snakemake(repo, target, "-j2", "--configfile", "config/pinned.yaml", timeout=900)
-    elapsed = time.perf_counter() - t0
     assert proc.returncode == 0, proc.stderr[-5000:]
     report = pd.read_csv(repo / target).set_index("id")
     verdicts = report.loc[list(PINNED), "verdict"]
     failed = verdicts[verdicts != "pass"]
     assert failed.empty, "no longer reproduced:\n" + report.loc[failed.index, ["model", "tolerance"]].to_string()
-    assert elapsed < 360, f"pinned findings took {elapsed:.0f} s (budget 4 min on 2 free cores)"

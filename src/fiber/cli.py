@@ -9,7 +9,7 @@ import sys
 import warnings
 
 from fiber._version import __version__
-from fiber.errors import ParameterError, SimulationError
+from fiber.errors import ParameterError, SimulationError, StepSizeWarning
 from fiber.model.desmin import Desmin
 from fiber.model.params import Params, units
 from fiber.model.plausibility import PlausibilityWarning, parameter_warnings, plausible_range
@@ -154,6 +154,9 @@ def _run(args) -> int:
         print(f"fiber: warning: {message}", file=sys.stderr)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PlausibilityWarning)  # printed below, one line each
+        # a collapsing step size is said while the run goes on, so that it can be stopped
+        warnings.simplefilter("always", StepSizeWarning)
+        warnings.showwarning = _print_warning
         result = simulate(protocol, params, desmin, seed=args.seed, integrator=args.integrator,
                           progress=progress, record_positions=args.positions, **options)
     for message in result.summary["warnings"][len(early):]:  # the result's own findings
@@ -165,6 +168,10 @@ def _run(args) -> int:
                       "file was left there. Free some space, or give another --out") from None
     print(json.dumps(_summary(result.summary)))
     return 0
+
+
+def _print_warning(message, category, *args, **kwargs) -> None:
+    print(f"fiber: warning: {message}", file=sys.stderr, flush=True)
 
 
 def _animate(args) -> int:

@@ -33,3 +33,8 @@ class SimulationError(RuntimeError):
         self.time_s = time_s
         self.row = row
         self.column = column
+
+
+class StepSizeWarning(UserWarning):
+    """The default integrator's steps collapsed far below what plausible values need: the run
+    goes on, and may take hours (N-4)."""

@@ -24,12 +24,13 @@ record of :data:`STATS`.
 from __future__ import annotations
 
 import math
+import warnings
 from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
-from fiber.errors import ParameterError
+from fiber.errors import ParameterError, SimulationError, StepSizeWarning
 from fiber.numerics.kernels import (
     advance_contractile,
     assemble_implicit,
@@ -61,7 +62,13 @@ _FAILURE = {
     ERROR_TOO_LARGE: "local error estimate too large (largest)",
 }
 # Why _advance returned: target reached, or the run cannot continue.
-DONE, UNDERFLOW, BAD_STATE = range(3)
+DONE, UNDERFLOW, BAD_STATE, CHUNK = range(4)
+# The step watch (issue of a collapsing step size, N-4): the compiled loop hands control back to
+# Python after CHUNK_ATTEMPTS step attempts, so that a run whose steps collapse says so while it
+# runs. Collapsed: a mean step below COLLAPSED_STEP_S over a chunk, 100 x below the paper's
+# explicit 0.01 ms step (plausible values, pops included, average 1e-5-1e-3 s).
+CHUNK_ATTEMPTS = 2000
+COLLAPSED_STEP_S = 1e-7
 
 
 class Tolerances(NamedTuple):
@@ -74,6 +81,7 @@ class Tolerances(NamedTuple):
     pop_factor: float     # multiplies atol_um and newton_tol_um while a sarcomere pops
     cg_rtol: float        # relative residual of a CG solve (sparse solvers only)
     cg_max_iter: int      # CG iterations per solve (sparse solvers only)
+    chunk_attempts: int   # step attempts per call of the step loop (the step watch)
 
 
 class Drive(NamedTuple):
@@ -105,6 +113,7 @@ STATS = np.dtype([
     ("fail_t_s", np.float64),         # time of the attempt that failed
     ("fail_node", np.int64),          # flat index of the node where it failed
     ("fail_reason", np.int64),        # key of _FAILURE (0: a state out of bounds)
+    ("limit_node", np.int64),         # node whose error estimate set the last accepted step
 ])
 
 
@@ -321,7 +330,8 @@ def _advance(state, stats, t_stop, exact, tolerances, drive, mesh, system, preco
     the call did; ``drive`` (:class:`Drive`) gives the grips and the stimulation
     (:func:`~fiber.numerics.kernels.drive`); ``system`` and ``preconditioner`` are the Newton
     solve's (:func:`_newton`). Returns ``DONE``, or ``UNDERFLOW`` / ``BAD_STATE`` with the
-    ``fail_*`` fields of ``stats[0]`` set for the attempt that stops the run.
+    ``fail_*`` fields of ``stats[0]`` set for the attempt that stops the run, or ``CHUNK``
+    after ``tolerances.chunk_attempts`` attempts (call again to go on).
     While a sarcomere pops (``state.scalars[0].popping``: over the last accepted step some
     active CE lengthened faster than Vmax) both tolerances are multiplied by
     ``tolerances.pop_factor`` (N-3).
@@ -354,7 +364,12 @@ def _advance(state, stats, t_stop, exact, tolerances, drive, mesh, system, preco
     w = np.empty(3)
     dw = np.empty(3)
     ts = np.empty(4)
+    attempts = 0
     while True:
+        if attempts == tolerances.chunk_attempts:  # back to Python: the step watch
+            carried.n_points, carried.h_s = nh, h
+            return CHUNK
+        attempts += 1
         t_n = ht[nh - 1]
         step = min(h, h_max)
         if exact:
@@ -417,12 +432,15 @@ def _advance(state, stats, t_stop, exact, tolerances, drive, mesh, system, preco
             ex, ix = _largest(dx)
             el, il = _largest(dl)
             err = scale * max(ex, el) / (atol * tight)
+            limit = _ce_node(il, mesh) if il >= 0 and el > ex else ix
             if not err <= 1.0:  # NaN too
                 accepted = False
                 if err > 1.0:
                     factor = max(0.2, 0.9 * err ** (-1.0 / (order + 1)))
                 reason = ERROR_TOO_LARGE
-                node = _ce_node(il, mesh) if il >= 0 and el > ex else ix
+                node = limit
+            else:
+                counts.limit_node = limit
         if not accepted:
             counts.rejected += 1
             h = step * factor
@@ -497,15 +515,20 @@ class ImplicitIntegrator(Integrator):
 
     def __init__(self, mesh, atol_um: float = 2e-5, h0_s: float = 2e-5, h_max_s: float = 0.05,
                  newton_tol_um: float = 1e-6, max_newton: int = 12, linear_solver: str = "auto",
-                 pcg_rtol: float = 1e-6, pcg_max_iter: int = 1000, pop_factor: float = 16.0):
+                 pcg_rtol: float = 1e-6, pcg_max_iter: int = 1000, pop_factor: float = 16.0,
+                 max_steps: int | None = None):
         super().__init__(mesh)
+        if max_steps is not None and not (isinstance(max_steps, int) and max_steps > 0):
+            raise ParameterError(f"max_steps: must be a positive integer or None (got {max_steps!r})")
+        self.max_steps = max_steps
+        self._warned_at = 0  # attempts when the collapse was last reported
         if not (isinstance(pop_factor, (int, float)) and 0.0 < pop_factor < math.inf):
             raise ParameterError(f"pop_factor: must be a positive number (got {pop_factor!r})")
         self.linear_solver = choose(linear_solver, mesh.nrow)
         self.tolerances = Tolerances(
             atol_um=float(atol_um), newton_tol_um=float(newton_tol_um), max_newton=int(max_newton),
             h_max_s=float(h_max_s), pop_factor=float(pop_factor), cg_rtol=float(pcg_rtol),
-            cg_max_iter=int(pcg_max_iter))
+            cg_max_iter=int(pcg_max_iter), chunk_attempts=CHUNK_ATTEMPTS)
         self.h0 = h0_s
         self.n_popping_steps = 0  # accepted steps taken at the pop tolerances
         self.n_linear_iterations = 0
@@ -558,19 +581,24 @@ class ImplicitIntegrator(Integrator):
 
     def _run(self, t_stop: float, exact: bool) -> None:
         stats = self._stats
-        stats[0] = 0
-        code = _advance(self._fields[0], stats, t_stop, exact, self._fields[1], self._drive,
-                        self.mesh, self._fields[2], self._preconditioner)
-        # one conversion of the record, not one numpy scalar per field (called per sample)
-        done = dict(zip(STATS.names, stats[0].tolist()))
-        self.n_popping_steps += done["popping_steps"]
-        self.n_steps += done["steps"]
-        self.n_rejected += done["rejected"]
-        self.n_iterations += done["newton_iterations"]
-        self.n_linear_iterations += done["linear_iterations"]
-        state = self._state
-        newest = int(state.scalars[0]["n_points"]) - 1
-        self.t = float(state.t_s[newest])
+        while True:
+            stats[0] = 0
+            t_before = self.t
+            code = _advance(self._fields[0], stats, t_stop, exact, self._fields[1], self._drive,
+                            self.mesh, self._fields[2], self._preconditioner)
+            # one conversion of the record, not one numpy scalar per field (called per sample)
+            done = dict(zip(STATS.names, stats[0].tolist()))
+            self.n_popping_steps += done["popping_steps"]
+            self.n_steps += done["steps"]
+            self.n_rejected += done["rejected"]
+            self.n_iterations += done["newton_iterations"]
+            self.n_linear_iterations += done["linear_iterations"]
+            state = self._state
+            newest = int(state.scalars[0]["n_points"]) - 1
+            self.t = float(state.t_s[newest])
+            if code != CHUNK:
+                break
+            self._watch(self.t - t_before, done)
         self.x, self.lce = state.x_um[newest].copy(), state.lce_um[newest].copy()
         self.velocity = state.velocity.copy()
         if code == UNDERFLOW:
@@ -579,6 +607,26 @@ class ImplicitIntegrator(Integrator):
                       done["fail_node"])
         if code == BAD_STATE:
             self.check(self.x, self.t, self.lce)  # raises: the same tests as _advance
+
+    def _watch(self, advanced_s: float, done: dict) -> None:
+        """After a chunk of attempts: say so when the steps have collapsed (once, then at every
+        tenfold of attempts), and stop at ``max_steps`` (N-4)."""
+        attempts = self.n_steps + self.n_rejected
+        mean_step = advanced_s / max(done["steps"] + done["rejected"], 1)
+        node = done["limit_node"] if done["steps"] else done["fail_node"]
+        row, column = int(node) % self.mesh.nrow, int(node) // self.mesh.nrow
+        where = f"the error of the node at row {row}, column {column} sets the step"
+        if self.max_steps is not None and attempts >= self.max_steps:
+            raise SimulationError(
+                f"step budget exhausted ({attempts:,} attempts >= max_steps {self.max_steps:,}): "
+                f"mean step {mean_step:.3g} s, {where}", self.t, row, column)
+        if mean_step < COLLAPSED_STEP_S and attempts >= 10 * self._warned_at:
+            self._warned_at = attempts
+            warnings.warn(StepSizeWarning(
+                f"the step size collapsed: {attempts:,} step attempts by t = {self.t:.4g} s, "
+                f"mean step {mean_step:.2g} s over the last {CHUNK_ATTEMPTS:,} (plausible runs "
+                f"take 1e-5-1e-3 s), {where}; a parameter far outside its plausible range is the "
+                "usual cause. The run goes on; Ctrl-C stops it"), stacklevel=2)
 
     def sample(self, t: float):
         """Dense output: the quadratic through the last three steps (the BDF2 interpolant)."""
