@@ -170,3 +170,32 @@ def test_scale_smoke_workflow(tmp_path):
     report.write_text(report.read_text() + "\n# edited\n")
     rules = {r for r, _ in _dry_jobs(repo, "config/scale_smoke.yaml")}
     assert rules and not any(r.startswith("scale_simulate") for r in rules)
+
+
+def _result_file(path: Path, fraction: float, placement: str) -> Path:
+    """A file with a run's metadata (what collect reads) and no tables."""
+    import json
+
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    meta = dict(version=1, seed=3, integrator="default", protocol={"kind": "fixed-end"},
+                params={"geometry": "planar", "n_myofibrils": 4, "n_sarcomeres": 20},
+                desmin={"fraction": fraction, "placement": placement},
+                summary={"fixed_end_stress_kPa": 1.0, "final_mean_stagger_um": 0.1})
+    table = pa.table({"table": ["summary"]}).replace_schema_metadata({b"fiber": json.dumps(meta).encode()})
+    path.parent.mkdir(parents=True)
+    pq.write_table(table, path)
+    return path
+
+
+@pytest.mark.parametrize("fraction, placement, condition", [
+    (1.0, "random", "wt"), (0.0, "random", "null"), (0.1, "ecm", "0.1-ecm"),
+    (0.01, "central", "0.01-central"), (0.137, "nearest_ecm", "ecm_links")])
+def test_collect_reads_the_condition_from_the_metadata_not_the_path(tmp_path, fraction, placement,
+                                                                    condition):
+    # a file moved or renamed keeps its condition: the folder names the wrong one
+    path = _result_file(tmp_path / "fixed-end" / "0.5-random" / "seed3.parquet", fraction, placement)
+    runs = sa.collect([path])
+    assert runs.condition.tolist() == [condition]
+    assert runs.desmin_fraction.tolist() == [fraction] and runs.seed.tolist() == [3]

@@ -40,6 +40,16 @@ Placement = Literal["random", "ecm", "central", "nearest_ecm"]
 Columns = Literal["natural", "rotated"]
 
 
+def condition_label(fraction: float, placement: str) -> str:
+    """The name of a desmin condition in tables, folders and reports: ``wt`` (all links),
+    ``null`` (none), else ``<fraction>-<placement>`` such as ``0.1-ecm``."""
+    if fraction == 1.0:
+        return "wt"
+    if fraction == 0.0:
+        return "null"
+    return f"{fraction:g}-{placement}"
+
+
 class Desmin(BaseModel):
     """Desmin content of a fiber: ``fraction`` of all candidate links, placed by ``placement``."""
 
@@ -73,11 +83,7 @@ class Desmin(BaseModel):
 
     @property
     def label(self) -> str:
-        if self.fraction == 1.0:
-            return "wt"
-        if self.fraction == 0.0:
-            return "null"
-        return f"{self.fraction:g}-{self.placement}"
+        return condition_label(self.fraction, self.placement)
 
     def mask(self, n_myofibrils: int, n_sarcomeres: int, sd_links: float,
              rng: np.random.Generator, columns: Columns = "natural") -> np.ndarray:

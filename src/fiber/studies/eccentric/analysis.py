@@ -13,7 +13,6 @@ Two readings of injury are compared (docs/model.md M-22):
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 
 import numpy as np
 import pandas as pd
@@ -21,10 +20,10 @@ from scipy import stats
 
 from fiber.run.result import read_metadata
 from fiber.studies.eccentric.study import EccentricStudy
-from fiber.studies.paper.aggregate import check_same_code, welch
+from fiber.studies.paper.aggregate import check_same_code
 from fiber.studies.specs import RunSpec
+from fiber.studies.stats import ALPHA, mean_sd, verdict, welch
 
-ALPHA = 0.05
 READINGS = {"popping": "force_decline", "costamere": "ecm_link_load_first_nN"}
 SUMMARY_FIELDS = ("force_decline", "capacity_lost", "isometric_stress_first_kPa",
                   "isometric_stress_last_kPa", "peak_stress_first_kPa", "max_sl_um",
@@ -118,17 +117,12 @@ def wt_null_tests(runs: pd.DataFrame) -> pd.DataFrame:
             wt = g.loc[g.condition == "wt", outcome].to_numpy(float)
             null = g.loc[g.condition == "null", outcome].to_numpy(float)
             t, dof, p = welch(null, wt)
+            (mean_wt, sd_wt), (mean_null, sd_null) = mean_sd(wt), mean_sd(null)
             rows.append(dict(case=case, strain=strain, speed_L_per_s=speed, damage_fraction=damage,
                              outcome=outcome, n_wt=wt.size, n_null=null.size,
-                             mean_wt=float(wt.mean()), sd_wt=float(wt.std(ddof=1)) if wt.size > 1 else math.nan,
-                             mean_null=float(null.mean()),
-                             sd_null=float(null.std(ddof=1)) if null.size > 1 else math.nan,
+                             mean_wt=mean_wt, sd_wt=sd_wt, mean_null=mean_null, sd_null=sd_null,
                              t=t, dof=dof, p_value=p))
     return pd.DataFrame(rows)
-
-
-def _verdict(parts: Sequence[bool]) -> str:
-    return "supported" if all(parts) else "mixed" if any(parts) else "not supported"
 
 
 def content_series(runs: pd.DataFrame, study: EccentricStudy, outcome: str) -> pd.DataFrame:
@@ -142,9 +136,25 @@ def content_series(runs: pd.DataFrame, study: EccentricStudy, outcome: str) -> p
         part = case[(case.placement == placement) | case.condition.isin(["wt", "null"])]
         for f, g in part.groupby("desmin_fraction"):
             x = g[outcome].to_numpy(float)
-            rows.append(dict(placement=placement, desmin_fraction=float(f), n=x.size, mean=float(x.mean()),
-                             sd=float(x.std(ddof=1)) if x.size > 1 else math.nan))
+            mean, sd = mean_sd(x)
+            rows.append(dict(placement=placement, desmin_fraction=float(f), n=x.size, mean=mean, sd=sd))
     return pd.DataFrame(rows)
+
+
+def content_curves(runs: pd.DataFrame, study: EccentricStudy) -> tuple[dict[str, pd.DataFrame],
+                                                                        dict[str, tuple[float, ...]]]:
+    """Per reading, the injury measure against desmin content (:func:`content_series`) and
+    (null mean, null SD, wild-type mean, wild-type SD) at the protocol's strain and speed with
+    the study's damage law: what the content figure draws."""
+    p = study.protocol
+    main = runs[(runs.strain == p.strain) & (runs.speed_L_per_s == p.speed_L_per_s)
+                & (runs.damage_fraction == p.damage_fraction)]
+    series, ends = {}, {}
+    for reading, outcome in READINGS.items():
+        series[reading] = content_series(runs, study, outcome)
+        wt, null = (main.loc[main.condition == c, outcome].to_numpy(float) for c in ("wt", "null"))
+        ends[reading] = (*mean_sd(null), *mean_sd(wt))
+    return series, ends
 
 
 def shape(series: pd.DataFrame, wt: np.ndarray, null: np.ndarray) -> dict:
@@ -200,7 +210,7 @@ def verdicts(runs: pd.DataFrame, tests: pd.DataFrame, study: EccentricStudy) -> 
             wt=float(d.mean_wt) if d is not None else math.nan,
             null=float(d.mean_null) if d is not None else math.nan,
             p_value=float(d.p_value) if d is not None else math.nan,
-            verdict=_verdict(parts) if parts else "not run",
+            verdict=verdict(parts),
             note=("null has no desmin, so no ECM-link load: the direction holds by construction"
                   if reading == "costamere" else "")))
     case = runs[(runs.strain == p.strain) & (runs.speed_L_per_s == p.speed_L_per_s)
@@ -218,7 +228,7 @@ def verdicts(runs: pd.DataFrame, tests: pd.DataFrame, study: EccentricStudy) -> 
                 wt=float(wt[outcome].mean()), null=float(null[outcome].mean()),
                 p_value=sh["p_wt_vs_null"], spearman_rho=sh["spearman_rho"], r2_log=sh["r2_log"],
                 r2_linear=sh["r2_linear"], rise_at_25pct=sh["rise_at_25pct"],
-                verdict=_verdict([sh["rising"], sh["saturating"]])))
+                verdict=verdict([sh["rising"], sh["saturating"]])))
     return pd.DataFrame(rows)
 
 

@@ -22,9 +22,9 @@ from fiber.model.constitutive import ecm_modulus_MPa, passive_tension
 from fiber.model.params import Params
 from fiber.model.protocols import FixedEnd
 from fiber.studies.paper import aggregate
+from fiber.studies.stats import ALPHA, welch
 
 STRESS_COLUMNS = {"myofibril": "fixed_end_stress_myofibril_kPa", "total": "fixed_end_stress_total_kPa"}
-ALPHA = 0.05
 
 
 def _pm(x: np.ndarray, unit: str = "", digits: int = 3) -> str:
@@ -56,7 +56,7 @@ def _desmin_findings(stress: pd.DataFrame, force: str) -> list[dict]:
                          "no wild-type/null fixed-end runs")]
     paired = wt.index.intersection(null.index)
     deficit = 100 * (1 - null[paired] / wt[paired])
-    _, _, p = aggregate.welch(null.to_numpy(), wt.to_numpy())
+    _, _, p = welch(null.to_numpy(), wt.to_numpy())
     rows.append(_row("1" + tag, "desmin-null fixed-end stress below wild type", "~20 % (experiments 10-20 %)",
                      f"{_pm(deficit, ' %')}; Welch p = {p:.2g}", "10-30 %",
                      10 <= deficit.mean() <= 30))
@@ -134,6 +134,17 @@ def _ends_and_middle(stats: pd.DataFrame, mean_col: str) -> tuple[bool, str]:
     ends = max(values[0], values[-1]) / values.max()
     return (ends < 0.1 and 0.2 * n <= peak <= 0.8 * n,
             f"ends at {100 * ends:.1f} % of the maximum, maximum at Z-disk {peak} of {n}")
+
+
+def validate(tables: dict[str, pd.DataFrame], passive_metadata: list[dict]) -> tuple[pd.DataFrame, str]:
+    """The findings table and the page (``results/validation.md``) from the aggregate tables
+    and the metadata of the passive runs (:func:`fiber.read_metadata`), which give the runs
+    table and the parameter set the page lists."""
+    tables = dict(tables)
+    tables["runs"] = pd.DataFrame([aggregate.run_row({}, m) for m in passive_metadata])
+    report = findings(tables)
+    params = passive_metadata[0]["params"] if passive_metadata else None
+    return report, to_markdown(report, params=params)
 
 
 def findings(tables: dict[str, pd.DataFrame]) -> pd.DataFrame:
@@ -223,7 +234,7 @@ def _fixed_end_sl_findings(sar: pd.DataFrame | None) -> list[dict]:
                  f"end sarcomeres {_pm(d_end, ' um')}; centre {_pm(d_mid, ' um')}",
                  "every end sarcomere shortens, centre lengthens in >= 90 % of runs", ok_shape)]
     if len(wt) and len(null):
-        _, _, p = aggregate.welch(np.asarray(null), np.asarray(wt))
+        _, _, p = welch(np.asarray(null), np.asarray(wt))
         rows.append(_row("7b", "fixed-end: null end sarcomeres end shorter than wild type",
                          "null shorter (Fig 5B vs 5A)",
                          f"null {_pm(null, ' um')}, wild type {_pm(wt, ' um')}; Welch p = {p:.2g}",
@@ -347,7 +358,7 @@ def to_markdown(report: pd.DataFrame, title: str = "Validation against Meyer et 
     lines = [f"# {title}", "",
              f"{counts.get('pass', 0)} pass, {counts.get('fail', 0)} fail, "
              f"{counts.get('not run', 0)} not run. Statistics: mean +- SD over seeds, Welch's t-test "
-             "(alpha 0.05). Stress findings are given for the myofibril tendon force (the paper's "
+             f"(alpha {ALPHA:g}). Stress findings are given for the myofibril tendon force (the paper's "
              "definition, docs/model.md M-13) and for the total grip force. The paper's stress must be "
              "the myofibril force: desmin forces are internal to the mesh, so the total grip force "
              "hardly depends on desmin, and the myofibril deficit is load that the myofibril tendons "

@@ -24,10 +24,10 @@ import pandas as pd
 from fiber.mesh import lattice_of
 from fiber.model.params import Params
 from fiber.run.result import read_metadata
-from fiber.studies.paper.aggregate import attenuation, welch
+from fiber.studies.paper.aggregate import attenuation
 from fiber.studies.scale.study import ECM_LINKS, ScaleStudy
+from fiber.studies.stats import ALPHA, NOT_JUDGED, condition_label, mean_sd, verdict, welch
 
-ALPHA = 0.05
 ATTENUATION_COLUMNS = ["geometry", "n_myofibrils", "n_sarcomeres", "condition", "desmin_fraction", "placement",
                        "n", "mean_kPa", "attenuation", "attenuation_se", "p_vs_null", "p_vs_wt"]
 
@@ -38,11 +38,10 @@ def collect(paths: Sequence[str]) -> pd.DataFrame:
     for path in paths:
         meta = read_metadata(path)
         s, p, d = meta["summary"], meta["params"], meta["desmin"]
-        parts = str(path).split("/")
         rows.append(dict(
             path=str(path), geometry=p.get("geometry", "planar"), n_myofibrils=int(p["n_myofibrils"]),
             n_sarcomeres=int(p["n_sarcomeres"]), protocol=meta["protocol"]["kind"],
-            condition=parts[-2], desmin_fraction=float(d["fraction"]), placement=d["placement"],
+            condition=run_condition(d), desmin_fraction=float(d["fraction"]), placement=d["placement"],
             seed=int(meta["seed"]),
             stress_kPa=s.get("fixed_end_stress_kPa", math.nan),
             stress_myofibril_kPa=s.get("fixed_end_stress_myofibril_kPa", math.nan),
@@ -52,9 +51,12 @@ def collect(paths: Sequence[str]) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _mean_sd(x: np.ndarray) -> tuple[float, float]:
-    return (float(x.mean()) if x.size else math.nan,
-            float(x.std(ddof=1)) if x.size > 1 else math.nan)
+def run_condition(desmin: dict) -> str:
+    """A run's condition from its desmin metadata: ``wt``, ``null``, ``0.1-ecm`` ... or
+    :data:`ECM_LINKS` (the study's only condition placed ``nearest_ecm``)."""
+    if desmin["placement"] == "nearest_ecm" and 0 < desmin["fraction"] < 1:
+        return ECM_LINKS
+    return condition_label(desmin["fraction"], desmin["placement"])
 
 
 def geometry_of(geometry: str, n_myofibrils: int, base: Params | None = None) -> dict:
@@ -83,8 +85,8 @@ def fiber_summary(runs: pd.DataFrame, base: Params | None = None) -> pd.DataFram
             a, b = wt[col].to_numpy(float), null[col].to_numpy(float)
             common = wt.index.intersection(null.index)
             per_seed = 100 * (wt.loc[common, col] - null.loc[common, col]) / wt.loc[common, col]
-            row[f"wt_{force}_kPa"], row[f"wt_{force}_sd_kPa"] = _mean_sd(a)
-            row[f"null_{force}_kPa"], row[f"null_{force}_sd_kPa"] = _mean_sd(b)
+            row[f"wt_{force}_kPa"], row[f"wt_{force}_sd_kPa"] = mean_sd(a)
+            row[f"null_{force}_kPa"], row[f"null_{force}_sd_kPa"] = mean_sd(b)
             row[f"deficit_{force}_pct"] = 100 * (a.mean() - b.mean()) / a.mean() if a.size and b.size else math.nan
             row[f"deficit_{force}_se_pct"] = (float(per_seed.std(ddof=1) / math.sqrt(len(per_seed)))
                                               if len(per_seed) > 1 else math.nan)
@@ -92,8 +94,8 @@ def fiber_summary(runs: pd.DataFrame, base: Params | None = None) -> pd.DataFram
         for proto, frame in (("fixed_end", fe), ("passive", pa)):
             sw = frame.loc[frame.condition == "wt", "stagger_um"].to_numpy(float)
             sn = frame.loc[frame.condition == "null", "stagger_um"].to_numpy(float)
-            row[f"{proto}_stagger_wt_um"], _ = _mean_sd(sw)
-            row[f"{proto}_stagger_null_um"], _ = _mean_sd(sn)
+            row[f"{proto}_stagger_wt_um"], _ = mean_sd(sw)
+            row[f"{proto}_stagger_null_um"], _ = mean_sd(sn)
             row[f"p_{proto}_stagger"] = welch(sn, sw)[2]
         rows.append(row)
     return pd.DataFrame(rows)
@@ -127,14 +129,6 @@ def attenuations(runs: pd.DataFrame, force: str = "myofibril") -> pd.DataFrame:
 
 # ------------------------------------------------------------------------- verdicts
 
-def _verdict(parts: Sequence[bool]) -> str:
-    if parts and all(parts):
-        return "supported"
-    if any(parts):
-        return "mixed"
-    return "not supported"
-
-
 def equal_distance_pairs(fibers: pd.DataFrame) -> list[tuple[pd.Series, pd.Series]]:
     """(planar, hexagonal) fibers whose centres are equally far from the ECM (in lattice steps)."""
     planar = fibers[fibers.geometry == "planar"]
@@ -152,7 +146,7 @@ def verdict_c1(fibers: pd.DataFrame, atts: pd.DataFrame) -> dict:
     of it its ECM links alone restore exceed the sheet's."""
     pairs = equal_distance_pairs(fibers)
     if not pairs:
-        return dict(claim="C1", verdict="not judged", evidence="no planar and hexagonal fibers "
+        return dict(claim="C1", verdict=NOT_JUDGED, evidence="no planar and hexagonal fibers "
                     "at equal distance from the ECM in this design")
     parts, lines = [], []
     for p, h in pairs:
@@ -171,7 +165,7 @@ def verdict_c1(fibers: pd.DataFrame, atts: pd.DataFrame) -> dict:
             line += (f"; the ECM links alone restore {100 * a_h:.0f} % ({100 * ah.desmin_fraction.iloc[0]:.0f} % "
                      f"of the links) vs {100 * a_p:.0f} % ({100 * ap.desmin_fraction.iloc[0]:.0f} %)")
         lines.append(line)
-    return dict(claim="C1", verdict=_verdict(parts), evidence="; ".join(lines))
+    return dict(claim="C1", verdict=verdict(parts), evidence="; ".join(lines))
 
 
 def verdict_c2(atts: pd.DataFrame, fractions: Sequence[float] = (0.01, 0.1)) -> dict:
@@ -197,8 +191,8 @@ def verdict_c2(atts: pd.DataFrame, fractions: Sequence[float] = (0.01, 0.1)) -> 
                      + ", ".join(f"{100 * f:g}" for f in fractions) + " % desmin, mean "
                      + ", ".join(f"{100 * gaps[R]:.0f} % at {R}" for R in sizes))
     if not parts:
-        return dict(claim="C2", verdict="not judged", evidence="fewer than two fibers per geometry")
-    return dict(claim="C2", verdict=_verdict(parts), evidence="; ".join(lines))
+        return dict(claim="C2", verdict=NOT_JUDGED, evidence="fewer than two fibers per geometry")
+    return dict(claim="C2", verdict=verdict(parts), evidence="; ".join(lines))
 
 
 def _order(h: pd.DataFrame, f: float) -> str:
@@ -234,10 +228,10 @@ def verdict_c3(fibers: pd.DataFrame, atts: pd.DataFrame, reference: tuple[str, i
         lines.append(f"reference {reference[0]} {reference[1]}: "
                      + ", ".join(f"{100 * f:g} %: {_order(ref, f)}" for f in fractions))
     if not all(direction):
-        verdict = "not supported" if not any(direction) else "mixed"
+        outcome = "not supported" if not any(direction) else "mixed"
     else:
-        verdict = "supported" if all(same) else "mixed"
-    return dict(claim="C3", verdict=verdict, evidence="; ".join(lines))
+        outcome = "supported" if all(same) else "mixed"
+    return dict(claim="C3", verdict=outcome, evidence="; ".join(lines))
 
 
 def verdicts(fibers: pd.DataFrame, atts: pd.DataFrame) -> pd.DataFrame:
