@@ -1,33 +1,15 @@
-"""fiber.studies.paper.aggregate: Welch tests, attenuation, desmin summary and run reduction."""
+"""fiber.studies.paper.aggregate: comparisons, attenuation, desmin summary and run reduction."""
 
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 import pandas as pd
 import pytest
-from scipy import stats
 
 import fiber
 from fiber.studies.paper import aggregate as A
-
-
-@pytest.mark.parametrize("na, nb, shift", [(10, 10, 0.5), (5, 12, -1.0), (3, 3, 0.0)])
-def test_welch_matches_scipy(na, nb, shift):
-    rng = np.random.default_rng(na * 100 + nb)
-    a, b = rng.normal(shift, 1.0, na), rng.normal(0.0, 2.0, nb)
-    t, dof, p = A.welch(a, b)
-    ref = stats.ttest_ind(a, b, equal_var=False)
-    assert t == pytest.approx(ref.statistic, rel=1e-12)
-    assert p == pytest.approx(ref.pvalue, rel=1e-10)
-    assert dof == pytest.approx(ref.df, rel=1e-12)
-
-
-def test_welch_undefined_cases():
-    assert all(math.isnan(x) for x in A.welch([1.0], [1.0, 2.0]))
-    assert all(math.isnan(x) for x in A.welch([1.0, 1.0], [2.0, 2.0]))
 
 
 def test_compare_groups_and_flags_significance():
@@ -94,51 +76,3 @@ def test_reduce_from_result_equals_reduce_from_file(tmp_path):
             if key not in ("run", "source_fingerprint"):
                 pd.testing.assert_frame_equal(a[key].reset_index(drop=True), b[key].reset_index(drop=True),
                                               check_dtype=False)
-
-
-def test_write_table_writes_csv_and_parquet(tmp_path):
-    df = pd.DataFrame({"a": [1, 2], "b": ["x", "y"]})
-    csv, pq = A.write_table(df, tmp_path / "sub" / "t")
-    pd.testing.assert_frame_equal(pd.read_csv(csv), df)
-    pd.testing.assert_frame_equal(pd.read_parquet(pq), df)
-
-
-def _write_interrupted(df, stem, monkeypatch, k: int) -> bool:
-    """write_table with its (k+1)-th rename or unlink failing; True if it got that far."""
-    real = {name: getattr(os, name) for name in ("replace", "rename", "unlink")}
-    calls = [0]
-
-    def failing(name):
-        def call(*args, **kwargs):
-            calls[0] += 1
-            if calls[0] == k + 1:
-                raise OSError(f"interrupted at step {k} ({name})")
-            return real[name](*args, **kwargs)
-        return call
-
-    with monkeypatch.context() as m:
-        for name in real:
-            m.setattr(os, name, failing(name))
-        try:
-            A.write_table(df, stem)
-        except OSError:
-            return True
-    return False
-
-
-def test_write_table_never_leaves_a_pair_that_disagrees(tmp_path, monkeypatch):
-    # Interrupt the replacement of a table at each file-system step in turn: whatever is
-    # left, a present Parquet has its CSV beside it and both hold the same table.
-    old, new = pd.DataFrame({"a": [1, 2]}), pd.DataFrame({"a": [3, 4, 5]})
-    stem = tmp_path / "t"
-    csv, parquet = stem.with_suffix(".csv"), stem.with_suffix(".parquet")
-    for k in range(20):
-        A.write_table(old, stem)
-        interrupted = _write_interrupted(new, stem, monkeypatch, k)
-        if parquet.exists():
-            assert csv.exists(), f"step {k}: a Parquet without its CSV"
-            pd.testing.assert_frame_equal(pd.read_csv(csv), pd.read_parquet(parquet))
-        if not interrupted:
-            break
-    assert k >= 2 and not interrupted  # it was cut at every step, then ran through
-    pd.testing.assert_frame_equal(pd.read_parquet(parquet), new)

@@ -4,6 +4,7 @@ import logging
 import sys
 from pathlib import Path
 
+from fiber.io import write_table, write_text
 from fiber.studies.paper import aggregate, sensitivity
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
@@ -18,13 +19,13 @@ written = set()
 for out in snakemake.output:
     path = Path(out)
     if path.suffix == ".md":
-        path.write_text(sensitivity.to_markdown(tables["sensitivity"]))
+        write_text(path, sensitivity.to_markdown(tables["sensitivity"]))
         continue
     stem = path.with_suffix("")
     if stem.name in written:
         continue
     if stem.name not in tables:
         raise KeyError(f"{stem.name}: not computable from these runs (have {sorted(tables)})")
-    aggregate.write_table(tables[stem.name], stem)
+    write_table(tables[stem.name], stem)
     written.add(stem.name)
     logging.info("wrote %s (%d rows)", stem, len(tables[stem.name]))

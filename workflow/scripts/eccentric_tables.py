@@ -3,9 +3,9 @@
 import logging
 import sys
 
+from fiber.io import write_table
 from fiber.studies.eccentric import EccentricStudy
 from fiber.studies.eccentric.analysis import analyse
-from fiber.studies.paper.aggregate import write_table
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")

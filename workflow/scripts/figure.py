@@ -5,6 +5,7 @@ import sys
 
 import pandas as pd
 
+from fiber.io import save_figure
 from fiber.studies.paper import figures
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
@@ -17,5 +18,5 @@ kwargs = dict(tables)
 if "model" in snakemake.params.keys():
     kwargs["model"] = dict(snakemake.params.model)
 fig = figures.FIGURES[snakemake.params.figure](**kwargs, style=style)
-figures.save(fig, list(snakemake.output), dpi=int(style.get("dpi", 200)))
+save_figure(fig, list(snakemake.output), dpi=int(style.get("dpi", 200)))
 logging.info("wrote %s", list(snakemake.output))

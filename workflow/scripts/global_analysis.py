@@ -5,8 +5,8 @@ import logging
 import sys
 from pathlib import Path
 
+from fiber.io import write_table, write_text
 from fiber.studies.global_sensitivity import GlobalStudy, analysis
-from fiber.studies.paper.aggregate import write_table
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
@@ -15,16 +15,11 @@ sys.stderr = open(snakemake.log[0], "a")
 study = GlobalStudy(snakemake.config, out_dir=snakemake.params.out_dir)
 stage = snakemake.params.stage
 selected = study.sobol_selection(snakemake.input.selected) if stage == "sobol" else None
-table = analysis.collect(study, stage, list(snakemake.input.points))
-write_table(table, Path(snakemake.output.points).with_suffix(""))
-logging.info("%d points, %d failed", len(table), int((table["error"] != "").sum()))
-indices = None if stage == "default" else analysis.analyze(study, stage, table, selected)
-if indices is not None:
-    write_table(indices, Path(snakemake.output.analysis).with_suffix(""))
-if stage == "morris":
-    chosen = analysis.select_factors(study, indices)
-    tmp = Path(snakemake.output.selected).with_suffix(".tmp")
-    tmp.write_text(json.dumps({"factors": chosen, "rule": "largest mean normalised mu* over the outputs"},
-                              indent=1) + "\n")
-    tmp.replace(snakemake.output.selected)
-    logging.info("selected for the Sobol stage: %s", chosen)
+out = analysis.stage_tables(study, stage, list(snakemake.input.points), selected)
+write_table(out["points"], Path(snakemake.output.points).with_suffix(""))
+logging.info("%d points, %d failed", len(out["points"]), int((out["points"]["error"] != "").sum()))
+if out["analysis"] is not None:
+    write_table(out["analysis"], Path(snakemake.output.analysis).with_suffix(""))
+if out["selected"] is not None:
+    write_text(snakemake.output.selected, json.dumps(out["selected"], indent=1) + "\n")
+    logging.info("selected for the Sobol stage: %s", out["selected"]["factors"])

@@ -3,7 +3,7 @@
 import logging
 import sys
 
-from fiber.studies.paper.aggregate import write_table
+from fiber.io import write_table
 from fiber.studies.scale.analysis import analyse
 from fiber.studies.scale.study import ScaleStudy
 

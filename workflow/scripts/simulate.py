@@ -6,6 +6,7 @@ import sys
 import time
 from pathlib import Path
 
+from fiber.io import remove_stale_temporaries
 from fiber.studies.specs import RunSpec, run_one
 
 snakemake = globals()["snakemake"]  # injected by Snakemake's script directive
@@ -20,8 +21,7 @@ t_batch = time.perf_counter()
 for i, (out, spec) in enumerate(zip(outputs, specs), 1):
     # temporary files of an earlier attempt at this output killed mid-write (kill -9, a crash);
     # fiber.Result.to_parquet removes its own on any error it survives
-    for stale in out.parent.glob(f".{out.name}.*.tmp"):
-        stale.unlink(missing_ok=True)
+    for stale in remove_stale_temporaries(out):
         logging.info("removed %s, left by an interrupted earlier attempt", stale)
     logging.info("run %d/%d %s spec %s", i, len(specs), out, json.dumps(spec.to_dict(), sort_keys=True))
     t0 = time.perf_counter()

@@ -13,7 +13,6 @@ their ECM rows), or with ``rows="all"`` every row stacked in the order of its ``
 from __future__ import annotations
 
 import os
-import uuid
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,6 +27,7 @@ from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
+from fiber.io import atomic_path
 from fiber.run.result import Result, read_result
 
 SUFFIXES = (".gif", ".mp4")
@@ -232,16 +232,9 @@ def animate(runs: Sequence[Result | str | os.PathLike], out_path: str | os.PathL
     anim = mpl_animation.FuncAnimation(fig, draw, frames=times.size, blit=False, repeat=False)
     writer = (mpl_animation.PillowWriter(fps=fps) if writer_name == "pillow"
               else mpl_animation.FFMpegWriter(fps=fps))
-    out_path.parent.mkdir(parents=True, exist_ok=True)
-    # the suffix stays last (the writers pick the format from it); the writer creates the file,
-    # so it gets the usual permissions, not a private temporary file's
-    tmp = out_path.with_name(f".{out_path.stem}.{uuid.uuid4().hex[:12]}{out_path.suffix}")
-    try:
+    # the temporary name ends in the target's suffix: the writers pick the format from it
+    with atomic_path(out_path, keep_suffix=True) as tmp:
         anim.save(tmp, writer=writer, dpi=dpi)
-        os.replace(tmp, out_path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
     return out_path
 
 

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -24,7 +23,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from fiber.io import fsync_directory
+from fiber.io import atomic_path
 from fiber.model.desmin import Desmin
 from fiber.model.params import Params
 from fiber.model.protocols import Eccentric, FixedEnd, PassiveStretch, protocol_from_dict
@@ -112,17 +111,8 @@ class Result:
         meta = dict(table.schema.metadata or {})
         meta[METADATA_KEY] = json.dumps(self.metadata()).encode()
         table = table.replace_schema_metadata(meta)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        try:
-            with os.fdopen(fd, "wb") as f:
-                pq.write_table(table, f, compression="zstd", **encoding)
-                f.flush()
-                os.fsync(f.fileno())  # the bytes are on disk before the name points at them
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-        fsync_directory(path.parent)  # ... and the rename itself survives a crash
+        with atomic_path(path) as tmp, open(tmp, "wb") as f:
+            pq.write_table(table, f, compression="zstd", **encoding)
         return path
 
 

@@ -4,18 +4,29 @@
 fraction, the longest sarcomere and the peak ECM-link force of wild type and null;
 :func:`content_figure` the injury of either reading against desmin content per placement;
 :func:`grid_figure` the force decline over strain and speed; :func:`mechanism_figure` where
-the overstretch goes from contraction to contraction; :func:`to_markdown` the page.
+the overstretch goes from contraction to contraction; :func:`to_markdown` the page;
+:func:`build` all of them from the study's tables, as the workflow writes them.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from typing import Any
 
 import pandas as pd
+
+from fiber.studies.eccentric.analysis import content_curves
+from fiber.studies.eccentric.study import EccentricStudy
 
 WT_NULL = {"wt": dict(color="black", ls="-", marker="o", label="wild type"),
            "null": dict(color="tab:orange", ls="--", marker="s", label="desmin null")}
 PLACEMENT_COLOR = {"ecm": "tab:red", "random": "tab:green", "central": "tab:purple"}
+# the figures of the page, each written as PNG and PDF
+FIGURES = ("eccentric_contractions", "eccentric_content", "eccentric_grid", "eccentric_mechanism")
+# the tables the page is built from (fiber.studies.eccentric.analysis.analyse)
+TABLES = ("eccentric_runs", "eccentric_contractions", "eccentric_conditions", "eccentric_tests",
+          "eccentric_verdicts", "eccentric_stretch_sl")
 READING_TEXT = {"popping": "force decline after the protocol (popping reading)",
                 "costamere": "peak ECM-link force, 1st contraction (costamere reading)"}
 
@@ -240,3 +251,21 @@ def to_markdown(runs: pd.DataFrame, stats: pd.DataFrame, tests: pd.DataFrame, ve
     lines += ["", f"Total simulation time {runs.wall_s.sum() / 60:.1f} CPU minutes "
               f"({runs.wall_s.median():.1f} s median per run).", ""]
     return "\n".join(lines)
+
+
+def build(tables: Mapping[str, pd.DataFrame], study: EccentricStudy, figure_files: Mapping[str, str],
+          seeds: int) -> tuple[dict[str, Any], str]:
+    """The figures (by name, see :data:`FIGURES`) and the page that shows them at
+    ``figure_files`` (paths relative to the page), from the study's :data:`TABLES`."""
+    p = study.protocol
+    runs, stats = tables["eccentric_runs"], tables["eccentric_conditions"]
+    series, ends = content_curves(runs, study)
+    figures = dict(
+        eccentric_contractions=contractions_figure(tables["eccentric_contractions"], p),
+        eccentric_content=content_figure(series, ends),
+        eccentric_grid=grid_figure(stats, p.damage_fraction),
+        eccentric_mechanism=mechanism_figure(tables["eccentric_stretch_sl"],
+                                             p.overstretch_sl_um(study.params.lt_zero_long_um)))
+    page = to_markdown(runs, stats, tables["eccentric_tests"], tables["eccentric_verdicts"],
+                       dict(figure_files), p, mesh=study.tag, seeds=seeds)
+    return figures, page

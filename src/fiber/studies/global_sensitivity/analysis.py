@@ -128,3 +128,18 @@ def select_factors(study: GlobalStudy, morris: pd.DataFrame) -> list[str]:
     score = morris.groupby("factor")["mu_star_norm"].mean().sort_values(ascending=False)
     top = set(score.index[: study.sobol["n_factors"]])
     return [f.name for f in study.factors if f.name in top]  # catalogue order
+
+
+SELECTION_RULE = "largest mean normalised mu* over the outputs"
+
+
+def stage_tables(study: GlobalStudy, stage: str, paths: Sequence[str | os.PathLike],
+                 selected: Sequence[str] | None = None) -> dict:
+    """Everything a stage yields from its point files: ``points`` (:func:`collect`),
+    ``analysis`` (:func:`analyze`; None for the default point) and, after the Morris stage,
+    ``selected``: the Sobol factors (:func:`select_factors`) and the rule that chose them."""
+    table = collect(study, stage, list(paths))
+    indices = None if stage == "default" else analyze(study, stage, table, selected)
+    chosen = ({"factors": select_factors(study, indices), "rule": SELECTION_RULE}
+              if stage == "morris" else None)
+    return dict(points=table, analysis=indices, selected=chosen)

@@ -23,6 +23,8 @@ through their verdicts; the others through the metrics of :data:`TARGETS`.
 
 from __future__ import annotations
 
+import json
+import logging
 import math
 from collections.abc import Sequence
 from typing import Any
@@ -31,7 +33,7 @@ import numpy as np
 import pandas as pd
 
 from fiber.model.params import Params
-from fiber.studies.global_sensitivity.evaluate import FINDINGS
+from fiber.studies.global_sensitivity.evaluate import FINDINGS, evaluate_point, verdict_columns
 from fiber.studies.global_sensitivity.factors import implausibility, point_overrides, select
 from fiber.studies.global_sensitivity.study import GlobalStudy
 
@@ -199,3 +201,38 @@ def _snap(u: np.ndarray, fs) -> np.ndarray:
             k = len(f.levels)
             u[i] = (min(int(u[i] * k), k - 1) + 0.5) / k
     return u
+
+
+def calibrate(study: GlobalStudy, points: pd.DataFrame, factors: Sequence[str],
+              n_jobs: int = 1) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Propose a set (:func:`propose`) and simulate it beside the default set and the best
+    sampled :func:`candidates`, over the calibration's seeds.
+
+    Returns the checked sets (one row each: outputs and verdicts) and the summary: the
+    proposal, counts of sampled, failed and plausible points, per-finding and joint pass rates
+    (:func:`sampled`) and the effects of the structural factors (:func:`structural_effects`).
+    """
+    from joblib import Parallel, delayed
+
+    log = logging.getLogger(__name__)
+    proposal = propose(study, points, factors, seed=study.calibration["seed"])
+    log.info("proposal %s", proposal)
+    seeds = list(range(1, study.calibration["seeds"] + 1))
+    sets = {"default": study.points("default")[0].overrides, "calibrated": proposal["overrides"]}
+    sets.update({c["name"]: c["overrides"] for c in candidates(points, n_candidates(study))})
+    results = Parallel(n_jobs=n_jobs)(
+        delayed(evaluate_point)(over, seeds, study.fixed_end, study.passive, study.integrator)
+        for over in sets.values())
+    rows = []
+    for (name, over), r in zip(sets.items(), results):
+        rows.append({"set": name, "seeds": len(seeds), "error": r.error or "", "wall_s": r.wall_s,
+                     "overrides": json.dumps(over, sort_keys=True), **r.outputs,
+                     **verdict_columns(r.verdicts)})
+        log.info("%s: %s %s", name, r.outputs, r.verdicts)
+    summary = sampled(points)
+    out = {"proposal": proposal, "sampled_points": summary["n"], "failed_points": summary["failed"],
+           "plausible_points": summary["n_plausible"],
+           "findings": summary["findings"].to_dict(orient="records"),
+           "joint": summary["joint"].to_dict(orient="records"),
+           "structural": structural_effects(points).to_dict(orient="records")}
+    return pd.DataFrame(rows), out

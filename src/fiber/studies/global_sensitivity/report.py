@@ -3,7 +3,7 @@
 :func:`morris_figure` draws mu* against sigma per output (one panel each, the leading factors
 named); :func:`sobol_figure` draws total-order indices with their confidence intervals and
 the first-order ones beside them; :func:`to_markdown` writes the page from the tables the
-workflow produces (point tables and SALib analyses of both stages).
+workflow produces (point tables and SALib analyses of both stages); :func:`build` all of them.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ import math
 import re
 import textwrap
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -307,3 +308,17 @@ def to_markdown(morris_points: pd.DataFrame, morris: pd.DataFrame, selected: Seq
         lines += ["", *_calibration(calibration, checked, default_point)]
     return "\n".join(lines) + "\n"
 
+
+def build(morris_points: pd.DataFrame, morris: pd.DataFrame, selected: Sequence[str],
+          sobol_points: pd.DataFrame | None = None, sobol: pd.DataFrame | None = None,
+          setup: dict | None = None, default_point: dict | None = None,
+          calibration: dict | None = None, checked: pd.DataFrame | None = None,
+          ) -> tuple[dict[str, Any], str]:
+    """The figures (by name: ``morris``, and ``sobol`` when the Sobol stage has indices) and
+    the page (:func:`to_markdown`, same arguments)."""
+    figures = {"morris": morris_figure(morris)}
+    if sobol is not None and len(sobol):
+        figures["sobol"] = sobol_figure(sobol)
+    page = to_markdown(morris_points, morris, selected, sobol_points, sobol, setup=setup,
+                       default_point=default_point, calibration=calibration, checked=checked)
+    return figures, page

@@ -191,7 +191,7 @@ class GlobalStudy:
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        from fiber.io import fsync_directory, fsync_file
+        from fiber.io import atomic_path
 
         meta = {"stage": point.stage, "index": point.index, "unit": list(point.unit),
                 "factors": [f.name for f in self.stage_factors(point.stage, selected)],
@@ -201,16 +201,8 @@ class GlobalStudy:
         table = pa.Table.from_pandas(result.runs, preserve_index=False)
         table = table.replace_schema_metadata({**(table.schema.metadata or {}),
                                                b"fiber.global_point": json.dumps(meta, default=_plain).encode()})
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f".{path.name}.tmp")
-        try:
+        with atomic_path(path) as tmp:  # a present file is a complete one
             pq.write_table(table, tmp)
-            fsync_file(tmp)
-            os.replace(tmp, path)  # a present file is a complete one
-        finally:
-            tmp.unlink(missing_ok=True)
-        fsync_directory(path.parent)
 
     def read_selected(self, path: str | os.PathLike | None = None) -> list[str]:
         """The Sobol factors the screening chose (``selected_factors.json``)."""

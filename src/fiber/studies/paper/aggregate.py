@@ -20,17 +20,15 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Iterable, Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
-from scipy.special import stdtr
 
-from fiber.io import fsync_directory, fsync_file
 from fiber.provenance import source_fingerprint
 from fiber.run.result import TABLES, Result, read_metadata, result_file_errors
+from fiber.studies.stats import ALPHA, condition_label, mean_sd, welch
 
 RUN_COLUMNS = (
     "study", "condition", "protocol", "desmin_fraction", "placement", "seed", "parameter",
@@ -46,14 +44,6 @@ UNKNOWN_CODE = "unknown"  # files written before results recorded their code's f
 
 class MixedCodeError(ValueError):
     """Runs made by different versions of the simulation code."""
-
-
-def condition_label(fraction: float, placement: str) -> str:
-    if fraction == 1.0:
-        return "wt"
-    if fraction == 0.0:
-        return "null"
-    return f"{fraction:g}-{placement}"
 
 
 def traced_sarcomeres(n_sarcomeres: int) -> list[int]:
@@ -229,25 +219,8 @@ def runs_table(reduced: Sequence[dict]) -> pd.DataFrame:
 
 # ------------------------------------------------------------------------- statistics
 
-def welch(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float]:
-    """Welch's t-test of two samples: ``(t, dof, two-sided p)``; NaN when undefined."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    na, nb = a.size, b.size
-    if na < 2 or nb < 2:
-        return math.nan, math.nan, math.nan
-    va, vb = a.var(ddof=1) / na, b.var(ddof=1) / nb
-    se2 = va + vb
-    if se2 <= 0:
-        return math.nan, math.nan, math.nan
-    t = (a.mean() - b.mean()) / math.sqrt(se2)
-    dof = se2 ** 2 / (va ** 2 / (na - 1) + vb ** 2 / (nb - 1))
-    # scipy.stats.t.sf(|t|, dof) is stdtr(dof, -|t|); scipy.stats itself costs ~2 s to import,
-    # paid by every Snakefile parse and job that imports this module
-    return float(t), float(dof), float(2.0 * stdtr(dof, -abs(t)))
-
-
 def compare(df: pd.DataFrame, by: str | Sequence[str], value: str, a: str = "null", b: str = "wt",
-            group: str = "condition", alpha: float = 0.05) -> pd.DataFrame:
+            group: str = "condition", alpha: float = ALPHA) -> pd.DataFrame:
     """Mean, SD and n of ``value`` for groups ``a`` and ``b`` per ``by``, with Welch's test of a vs b."""
     by = [by] if isinstance(by, str) else list(by)
     rows = []
@@ -259,8 +232,7 @@ def compare(df: pd.DataFrame, by: str | Sequence[str], value: str, a: str = "nul
         row = dict(zip(by, key))
         for name, x in ((a, xa), (b, xb)):
             row[f"n_{name}"] = int(x.size)
-            row[f"mean_{name}"] = float(x.mean()) if x.size else math.nan
-            row[f"sd_{name}"] = float(x.std(ddof=1)) if x.size > 1 else math.nan
+            row[f"mean_{name}"], row[f"sd_{name}"] = mean_sd(x)
         row.update(t=t, dof=dof, p_value=p, significant=bool(p < alpha) if not math.isnan(p) else False)
         rows.append(row)
     return pd.DataFrame(rows)
@@ -342,10 +314,10 @@ def desmin_summary(stress: pd.DataFrame, value: str = "fixed_end_stress_kPa") ->
         for f, x in groups:
             _, _, p_wt = welch(x, wt)
             _, _, p_null = welch(x, null)
-            m = float(x.mean())
+            m, sd = mean_sd(x)
             rows.append(dict(
                 placement=pl, desmin_fraction=float(f), desmin_percent=100.0 * float(f), n=int(x.size),
-                mean_kPa=m, sd_kPa=float(x.std(ddof=1)) if x.size > 1 else math.nan,
+                mean_kPa=m, sd_kPa=sd,
                 attenuation=attenuation(m, m_null, m_wt), p_vs_wt=p_wt, p_vs_null=p_null))
     return pd.DataFrame(rows)
 
@@ -412,32 +384,3 @@ def tables(reduced: Sequence[dict]) -> dict[str, pd.DataFrame]:
     if "mesh" in present:
         out["mesh_check"] = mesh_check(by["mesh"] + by.get("fixed-end", []))
     return out
-
-
-def write_table(df: pd.DataFrame, stem: str | os.PathLike) -> tuple[Path, Path]:
-    """Write ``stem``.csv and ``stem``.parquet so that a crash never leaves two that disagree.
-
-    Both are written to temporary names and flushed to disk, the old pair is removed
-    (Parquet first), then the CSV and last the Parquet are renamed into place: a present
-    Parquet means a complete, matching pair; an interruption leaves a missing file (which
-    Snakemake reruns), never a new CSV beside an old Parquet.
-    """
-    stem = Path(stem)
-    stem.parent.mkdir(parents=True, exist_ok=True)
-    csv, parquet = stem.with_suffix(".csv"), stem.with_suffix(".parquet")
-    tmp_csv, tmp_parquet = (p.with_name(f".{p.name}.tmp") for p in (csv, parquet))
-    try:
-        df.to_csv(tmp_csv, index=False)
-        df.to_parquet(tmp_parquet, index=False)
-        for t in (tmp_csv, tmp_parquet):
-            fsync_file(t)
-        for old in (parquet, csv):
-            old.unlink(missing_ok=True)
-        fsync_directory(stem.parent)  # the removals reach the disk before the new names do
-        os.replace(tmp_csv, csv)
-        os.replace(tmp_parquet, parquet)
-    finally:
-        for t in (tmp_csv, tmp_parquet):
-            t.unlink(missing_ok=True)
-    fsync_directory(stem.parent)
-    return csv, parquet

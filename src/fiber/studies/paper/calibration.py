@@ -19,6 +19,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from fiber.io import save_figure, write_csv
 from fiber.model.constitutive import ecm_modulus_MPa
 from fiber.model.params import Params
 from fiber.model.protocols import FixedEnd
@@ -153,8 +154,7 @@ def plot(summary: pd.DataFrame, path: Path, constants: Sequence[OpenConstant] = 
     axes.flat[0].legend(fontsize=7)
     fig.suptitle("Desmin-null fixed-end stress deficit vs open constants (grey: paper's 10-30 %)", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
+    save_figure(fig, [path], dpi=150)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -177,8 +177,8 @@ def main(argv: list[str] | None = None) -> None:
                      grid=tuple(args.grid) if args.grid else None, design=design), n_jobs=args.jobs)
     summary = deficits(runs)
     stem = "calibration_grid" if args.grid else "calibration"
-    runs.to_csv(out / f"{stem}.csv", index=False)
-    summary.to_csv(out / f"{stem}_summary.csv", index=False)
+    write_csv(runs, out / f"{stem}.csv")
+    write_csv(summary, out / f"{stem}_summary.csv")
     if not args.grid:
         plot(summary, out / f"{stem}.png")
     print(summary.to_string(index=False, float_format=lambda v: f"{v:.3g}"))

@@ -1,16 +1,14 @@
 """The paper's figures (Figs 2-7) and a length-tension figure, drawn from the tidy tables.
 
 One function per figure; each takes the tables of :mod:`fiber.studies.paper.aggregate` (or, for Fig 2,
-model parameters) and a ``style`` dict, and returns a matplotlib Figure. :func:`save`
-writes PNG and PDF. Wild type is drawn black and solid, desmin null grey (dotted where the
+model parameters) and a ``style`` dict, and returns a matplotlib Figure;
+:func:`fiber.io.save_figure` writes it. Wild type is drawn black and solid, desmin null grey (dotted where the
 paper uses dotted lines); points are means over seeds and error bars standard deviations;
 an asterisk marks a significant difference (Welch's t-test, p < 0.05).
 """
 
 from __future__ import annotations
 
-import os
-from collections.abc import Sequence
 from typing import Any
 
 import matplotlib
@@ -299,12 +297,3 @@ def fig_length_tension(length_tension_stats: pd.DataFrame, style: dict | None = 
 FIGURES = {"fig2": fig2, "fig3": fig3, "fig4": fig4, "fig5": fig5, "fig6": fig6, "fig7": fig7,
            "length_tension": fig_length_tension}
 
-
-def save(fig, paths: Sequence[str | os.PathLike], dpi: int | None = None) -> None:
-    """Write the figure to each path (format from the suffix), without timestamps."""
-    for path in paths:
-        path = str(path)
-        os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
-        meta = {"CreationDate": None} if path.endswith(".pdf") else {}
-        fig.savefig(path, dpi=dpi or fig.dpi, metadata=meta)
-    plt.close(fig)

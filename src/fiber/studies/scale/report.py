@@ -4,16 +4,20 @@
 count and against the centre's distance from the ECM, planar beside hexagonal;
 :func:`attenuation_figure` the Fig 7 attenuations against myofibril count per fraction;
 :func:`section_figure` a cross-section map of one hexagonal fiber (per-myofibril end-sarcomere
-length, wild type beside null); :func:`to_markdown` the page.
+length, wild type beside null); :func:`to_markdown` the page; :func:`build` all of them from
+the study's tables (and the largest bundle's wild-type and null runs), as the workflow writes them.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from fiber.run.result import Result
 from fiber.studies.scale.study import ECM_LINKS
 
 GEOMETRY_STYLE = {"planar": dict(marker="s", ls="--", color="0.35"),
@@ -185,3 +189,29 @@ def to_markdown(fibers: pd.DataFrame, atts: pd.DataFrame, verdicts: pd.DataFrame
         lines.append(f"![{caption}]({path})")
         lines.append("")
     return "\n".join(lines) + "\n"
+
+
+def animation_zoom(n_sarcomeres: int) -> int:
+    """Sarcomeres the animation shows at each end: the end sarcomeres collapse, so the last
+    ~5 % (at least 1, at most half the fiber)."""
+    return min(max(1, n_sarcomeres // 20), n_sarcomeres // 2)
+
+
+def sections(wt: Result, null: Result) -> tuple[dict[str, pd.DataFrame], str]:
+    """What :func:`section_figure` draws of one bundle's wild-type and null runs, and its title."""
+    title = (f"hexagonal {wt.params.n_myofibrils} x {wt.params.n_sarcomeres}, seed {wt.seed}: "
+             "end sarcomeres after activation")
+    return {"wild type": wt.myofibrils, "desmin null": null.myofibrils}, title
+
+
+def build(fibers: pd.DataFrame, atts: pd.DataFrame, verdicts: pd.DataFrame,
+          figure_files: Mapping[str, str], section: tuple[Result, Result] | None = None,
+          large: pd.DataFrame | None = None, seeds: int | None = None) -> tuple[dict[str, Any], str]:
+    """The figures (by name: ``scale_size``, ``scale_attenuation``, with ``section`` (wild-type
+    and null runs of one bundle) also ``scale_section``) and the page that shows the figures
+    named in ``figure_files`` (paths relative to the page)."""
+    figures = dict(scale_size=size_figure(fibers, atts), scale_attenuation=attenuation_figure(atts))
+    if section is not None:
+        figures["scale_section"] = section_figure(*sections(*section))
+    page = to_markdown(fibers, atts, verdicts, dict(figure_files), large=large, seeds=seeds)
+    return figures, page
