@@ -22,7 +22,7 @@ from fiber.model.constitutive import ecm_modulus_MPa, passive_tension
 from fiber.model.params import Params
 from fiber.model.protocols import FixedEnd
 from fiber.studies.paper import aggregate
-from fiber.studies.stats import ALPHA, welch
+from fiber.studies.stats import ALPHA, mean_sd, welch
 
 STRESS_COLUMNS = {"myofibril": "fixed_end_stress_myofibril_kPa", "total": "fixed_end_stress_total_kPa"}
 
@@ -31,8 +31,9 @@ def _pm(x: np.ndarray, unit: str = "", digits: int = 3) -> str:
     x = np.asarray(x, float)
     if x.size == 0:
         return "n/a"
-    sd = f" +- {x.std(ddof=1):.{digits}g}" if x.size > 1 else ""
-    return f"{x.mean():.{digits}g}{sd}{unit} (n = {x.size})"
+    mean, sd = mean_sd(x)
+    spread = f" +- {sd:.{digits}g}" if x.size > 1 else ""
+    return f"{mean:.{digits}g}{spread}{unit} (n = {x.size})"
 
 
 def _row(fid: str, finding: str, paper: str, model: str, tolerance: str, ok: bool | None) -> dict:
