@@ -4,6 +4,7 @@ import logging
 import sys
 from pathlib import Path
 
+from fiber.io import write_table, write_text
 from fiber.studies.paper import aggregate, sensitivity
 from fiber.studies.reduced import with_notice
 
@@ -19,14 +20,13 @@ written = set()
 for out in snakemake.output:
     path = Path(out)
     if path.suffix == ".md":
-        page = sensitivity.to_markdown(tables["sensitivity"])
-        path.write_text(with_notice(page, snakemake.params.reduced))
+        write_text(path, with_notice(sensitivity.to_markdown(tables["sensitivity"]), snakemake.params.reduced))
         continue
     stem = path.with_suffix("")
     if stem.name in written:
         continue
     if stem.name not in tables:
         raise KeyError(f"{stem.name}: not computable from these runs (have {sorted(tables)})")
-    aggregate.write_table(tables[stem.name], stem)
+    write_table(tables[stem.name], stem)
     written.add(stem.name)
     logging.info("wrote %s (%d rows)", stem, len(tables[stem.name]))
