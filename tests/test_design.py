@@ -121,3 +121,15 @@ def test_the_calibration_sweeps_around_a_design(design):
         assert s.protocol == design.fixed_end.model_dump()  # the smoke config's 0.3 s activation
         assert s.params["n_myofibrils"] == 4 and s.integrator == design.integrator
     assert {s.params["ecm_sl_max_um"] for s in specs} == set(calibration.OPEN_CONSTANTS[0].values)
+
+
+def test_lookups_without_a_study_cover_the_design_and_an_unknown_name_lists_the_names():
+    from fiber.studies.paper.design import STUDIES
+
+    design = Design.from_yaml(REPO / "config/config.yaml", REPO / "config/smoke.yaml")
+    every = design.paths()
+    assert every == design.paths(*STUDIES) and len(every) > 0
+    assert len(design.specs()) == len(every) == len(design.labels())
+    with pytest.raises(ValueError, match="unknown study 'length-tension': the design's studies "
+                       "are passive, fixed-end, desmin, sensitivity, length_tension, mesh"):
+        design.specs("length-tension")

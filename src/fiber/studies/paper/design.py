@@ -291,18 +291,29 @@ class Design(Study):
                               {"study": "mesh", "mesh_scale": float(sc)})
 
     # ------------------------------------------------------------ queries
+    def _studies(self, studies: tuple[str, ...]) -> tuple[str, ...]:
+        """``studies``, or every study of the design when none is named; an unknown name is a
+        ValueError listing the names there are."""
+        for st in studies:
+            if st not in self.members:
+                raise ValueError(f"unknown study {st!r}: the design's studies are "
+                                 f"{', '.join(STUDIES)}")
+        return studies or STUDIES
+
     def paths(self, *studies: str) -> list[str]:
-        """Result files each study reads (reused fixed-end runs included), in design order."""
-        return [p for st in studies for p in self.members[st]]
+        """Result files each study reads (reused fixed-end runs included), in design order;
+        every study's without arguments."""
+        return [p for st in self._studies(studies) for p in self.members[st]]
 
     def labels(self, *studies: str) -> list[dict]:
         """The aggregate labels of :meth:`paths`, aligned with it."""
-        return [dict(lab) for st in studies for lab in self.members[st].values()]
+        return [dict(lab) for st in self._studies(studies) for lab in self.members[st].values()]
 
     def specs(self, *studies: str) -> list[RunSpec]:
-        """The runs of ``studies`` as specs with their labels, for :func:`fiber.studies.batch.run_many`."""
+        """The runs of ``studies`` (every study's without arguments) as specs with their
+        labels, for :func:`fiber.studies.batch.run_many`."""
         return [self.runs[p].spec.model_copy(update={"labels": lab})
-                for st in studies for p, lab in self.members[st].items()]
+                for st in self._studies(studies) for p, lab in self.members[st].items()]
 
     def sensitivity_baseline(self) -> list[str]:
         """The wild-type fixed-end runs the Table 1 perturbations are paired with."""
