@@ -299,3 +299,13 @@ def test_collect_reads_the_condition_from_the_metadata_not_the_path(tmp_path, fr
     runs = sa.collect([path])
     assert runs.condition.tolist() == [condition]
     assert runs.desmin_fraction.tolist() == [fraction] and runs.seed.tolist() == [3]
+
+
+def test_c3_with_nothing_to_rank_against_the_reference_is_never_supported():
+    """all() over no ranking is True: a design of the reference fiber alone, or of no fiber,
+    judges nothing (S-3), even where the direction holds."""
+    atts = {("planar", 10): {"0.1-ecm": (0.6, 0.6), "0.1-central": (0.1, 0.1)}}
+    runs = _two_forces({("planar", 10): (10.0, 1.0)}, atts)
+    fibers, table = sa.fiber_summary(runs), sa.attenuations(runs)
+    assert sa.verdict_c3(fibers, table)["verdict"] == "not judged"
+    assert sa.verdict_c3(fibers.iloc[:0], table.iloc[:0])["verdict"] == "not judged"

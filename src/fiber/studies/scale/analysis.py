@@ -227,6 +227,9 @@ def verdict_c3(fibers: pd.DataFrame, atts: pd.DataFrame, reference: tuple[str, i
     if len(ref):
         lines.append(f"reference {reference[0]} {reference[1]}: "
                      + ", ".join(f"{100 * f:g} %: {_order(ref, f)}" for f in fractions))
+    if not direction or not same:  # all([]) is True: no fiber, or none to rank, judges nothing
+        return dict(claim="C3", verdict=NOT_JUDGED, evidence="; ".join(
+            lines or ["no fibers"]) + "; no fiber but the reference to compare the ranking with")
     if not all(direction):
         outcome = "not supported" if not any(direction) else "mixed"
     else:
