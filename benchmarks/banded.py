@@ -68,8 +68,8 @@ def newton_matrix(rows: int, sarcomeres: int) -> np.ndarray:
     lce = np.tile(init.sl, rows)[:n_ce].copy()
     ab = np.zeros((x.size, mesh.nrow + 1))
     res, dlce = np.zeros(x.size), np.zeros(n_ce)
-    assemble_implicit(x, x, init.grips, init.grips, lce.copy(), lce, 7e-5, mesh.p0, mesh, res, ab,
-                      np.zeros(0), False, dlce)
+    assemble_implicit(x, x, init.grips, init.grips, lce.copy(), lce, 7e-5, mesh.p0, np.ones(n_ce),
+                      mesh, res, ab, np.zeros(0), False, dlce)
     return ab
 
 

@@ -96,8 +96,8 @@ def dump(case: str, out: Path, solver: str = "mg") -> list[Path]:
         h = s.h
         pa = 0.0 if t_act is None else activation(s.t + h - t_act, mesh.p0, mesh.tau_act)
         g = s.grips_at(s.t)
-        assemble_implicit(s.x.copy(), s.x.copy(), g, g, s.lce.copy(), s.lce.copy(), h, pa, mesh,
-                          res, ab, lk, True, np.zeros(s.lce.size))
+        assemble_implicit(s.x.copy(), s.x.copy(), g, g, s.lce.copy(), s.lce.copy(), h, pa,
+                          s.capacity, mesh, res, ab, lk, True, np.zeros(s.lce.size))
         f = out / f"{geometry}{R}x{N}_{tag}.npz"
         np.savez(f, ab=ab, lk=lk, la=mesh.links.a, lb=mesh.links.b, k=mesh.links.k,
                  nrow=mesh.nrow, rhs=res, h=h)
@@ -143,8 +143,8 @@ def dump_stretched(case: str, out: Path, sl_um: float = 3.0,
         ab, lk, res = np.zeros((n, 2)), np.zeros(mesh.links.a.size), np.zeros(n)
         lc = lce - short
         x_hist = x - 1e-4 * np.random.default_rng(2).normal(size=n)  # a broadband residual
-        assemble_implicit(x, x_hist, grips, grips, lc.copy(), lc.copy(), h, pa, mesh, res, ab,
-                          lk, True, np.zeros(lc.size))
+        assemble_implicit(x, x_hist, grips, grips, lc.copy(), lc.copy(), h, pa, np.ones(lc.size),
+                          mesh, res, ab, lk, True, np.zeros(lc.size))
         f = out / f"{geometry}{R}x{N}_{tag}.npz"
         np.savez(f, ab=ab, lk=lk, la=mesh.links.a, lb=mesh.links.b, k=mesh.links.k,
                  nrow=mesh.nrow, rhs=res, h=h)

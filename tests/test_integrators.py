@@ -117,7 +117,8 @@ def _newton_once(mesh, x, x_hist, grips, lce_hist, lce, p_act_nN, solver="banded
     tolerances = Tolerances(atol_um=1.0, newton_tol_um=tol, max_newton=12, h_max_s=1.0,
                             pop_factor=1.0, cg_rtol=1e-10, cg_max_iter=500)
     trial = Trial(x, x_hist, lce, lce_hist, np.zeros(lce.size), grips, grips)
-    return _newton(trial, 1e-3, p_act_nN, tol, mesh, system, preconditioner, tolerances,
+    return _newton(trial, 1e-3, p_act_nN, np.ones(lce.size), tol, mesh, system, preconditioner,
+                   tolerances,
                    np.zeros(1, STEP_SCALARS) if scalars is None else scalars,
                    np.zeros(1, STATS))
 
@@ -204,13 +205,15 @@ def test_non_finite_trial_state_is_a_rejected_step():
 
 
 def test_step_size_underflow_is_a_simulation_error():
-    """Desmin 40 orders stiffer than the rest leaves A/h + K numerically indefinite at every
-    step size: the run stops with time, row and column, not a bare RuntimeError."""
-    params = fiber.Params(n_myofibrils=4, n_sarcomeres=20, desmin_modulus_MPa=1e150)
+    """Desmin 16 orders stiffer than the rest (within the physical limits of P-4) leaves the
+    step control no step size: the run stops with time, row and column, not a bare
+    RuntimeError."""
+    params = fiber.Params(n_myofibrils=4, n_sarcomeres=20, desmin_modulus_MPa=1.2e6,
+                          desmin_filament_diameter_nm=1e6, myofibril_spacing_nm=0.1)
     with pytest.raises(fiber.SimulationError,
                        match=r"step size underflow.* at t = \S+ s, row \d+, column \d+") as exc:
         fiber.simulate(QUICK, params, fiber.Desmin(), seed=1)
-    assert 0 < exc.value.time_s < 1e-3
+    assert 0 < exc.value.time_s < 0.05
     assert 0 <= exc.value.row < 6 and 0 <= exc.value.column <= 20
 
 

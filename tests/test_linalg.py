@@ -236,8 +236,8 @@ def _mesh_matrix(params, p_act):
     x_hist = x - 1e-4 * np.random.default_rng(2).normal(size=n)
     lce = np.tile(init.sl, lat.n_myofibrils) - 0.01
     ab, lk, res = np.zeros((n, 2)), np.zeros(mesh.links.a.size), np.zeros(n)
-    assemble_implicit(x, x_hist, init.grips, init.grips, lce.copy(), lce, 0.01, p_act, mesh,
-                      res, ab, lk, True, np.zeros(lce.size))
+    assemble_implicit(x, x_hist, init.grips, init.grips, lce.copy(), lce, 0.01, p_act,
+                      np.ones(lce.size), mesh, res, ab, lk, True, np.zeros(lce.size))
     return mesh, ab, lk, res
 
 

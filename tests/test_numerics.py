@@ -207,8 +207,8 @@ def _assemble(mesh, x, x_hist, grips, grips_hist, lce_hist, h, p_act):
     n = x.size
     res, ab = np.zeros(n), np.zeros((n, mesh.nrow + 1))
     lce = lce_hist.copy()
-    assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab,
-                      np.zeros(0), False, np.zeros(lce.size))
+    assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, np.ones(lce.size), mesh,
+                      res, ab, np.zeros(0), False, np.zeros(lce.size))
     return res, ab, lce
 
 
@@ -302,8 +302,8 @@ def test_ce_lengths_follow_a_node_update_to_second_order():
     n = x.size
     res, ab = np.zeros(n), np.zeros((n, mesh.nrow + 1))
     lce, dlce = lce_hist.copy(), np.zeros(lce_hist.size)
-    assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, 100.0, mesh, res, ab,
-                      np.zeros(0), False, dlce)
+    assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, 100.0, np.ones(lce.size), mesh,
+                      res, ab, np.zeros(0), False, dlce)
     direction = np.random.default_rng(7).normal(size=n)
     errors, moved = [], []
     for size in (1e-4, 1e-5):

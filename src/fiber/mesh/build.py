@@ -57,7 +57,6 @@ class Mesh(NamedTuple):
     lt_y: np.ndarray
     tau_act: float       # Eq 9 [s]
     tau_relax: float     # relaxation time constant after stimulation ends [s] (M-21)
-    ce_capacity: np.ndarray  # (R*N,) fraction of P0 each CE can still develop, 1 = intact (M-22)
 
 
 class InitialState(NamedTuple):
@@ -151,7 +150,6 @@ def build(params: Params, mask: np.ndarray, mean_sl_um: float, rng: np.random.Ge
         lt_x=np.array(d.lt_points_um), lt_y=np.array(d.lt_values),
         tau_act=params.activation_time_constant_s,
         tau_relax=params.relaxation_time_constant_s,
-        ce_capacity=np.ones(R * N),
     )
     return mesh, InitialState(x=x, grips=grips, sl=sl0)
 

@@ -39,8 +39,8 @@ def drive(t_s, t_on_s, t_off_s, p0, tau_act, tau_relax):
 
 
 @njit(**_JIT)
-def assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab, lk,
-                      sparse, dlce):
+def assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, capacity, mesh, res,
+                      ab, lk, sparse, dlce):
     """Residual and tangent of one implicit step ``A (x - x_hist)/h = F(x)``.
 
     ``res`` receives the net force on every node, ``ab`` (and ``lk``) the SPD matrix
@@ -48,6 +48,8 @@ def assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mes
     with ``sparse`` in the storage of :mod:`fiber.numerics.linalg.sparse`; ``lce`` the CE lengths
     solved for the sarcomere lengths of ``x`` (``lce`` on entry is the guess) and ``dlce``
     their slopes dLce/dL (:func:`advance_contractile`).
+        ``capacity[q]`` is the fraction of ``p_act`` CE ``q`` can develop (M-22; the integrator's
+    state, not the mesh's).
     """
     nrow = mesh.nrow
     n_el = mesh.n_elem
@@ -55,7 +57,7 @@ def assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mes
     # and drops a reference (an atomic operation), ~10 % of the assembly
     t_k, t_c, t_rest, ce_row = mesh.t_k, mesh.t_c, mesh.t_rest, mesh.ce_row
     pp, mm, lam, lin_k, lin_rest, cc = mesh.p, mesh.m, mesh.lam, mesh.lin_k, mesh.lin_rest, mesh.c
-    cap, lt_x, lt_y = mesh.ce_capacity, mesh.lt_x, mesh.lt_y
+    cap, lt_x, lt_y = capacity, mesh.lt_x, mesh.lt_y
     s_se, vmax, hill_a, g_max, kappa = mesh.s, mesh.vmax, mesh.hill_a, mesh.g_max, mesh.kappa
     res[:] = 0.0
     ab[:] = 0.0
@@ -143,8 +145,9 @@ def elastic_forces(x, grips, lce, mesh, res):
 
 
 @njit(**_JIT)
-def update_contractile(x, lce_hist, h, p_act, mesh, lce):
-    """Implicit CE update for the sarcomere lengths of ``x`` (``lce`` in: guess, out: new)."""
+def update_contractile(x, lce_hist, h, p_act, capacity, mesh, lce):
+    """Implicit CE update for the sarcomere lengths of ``x`` (``lce`` in: guess, out: new);
+    CE ``q`` develops ``p_act * capacity[q]`` (M-22)."""
     nrow = mesh.nrow
     n_el = mesh.n_elem
     for r in range(nrow):
@@ -159,7 +162,7 @@ def update_contractile(x, lce_hist, h, p_act, mesh, lce):
                 lce[q] = length
                 continue
             lce[q] = solve_contractile(
-                length, lce_hist[q], h, p_act * mesh.ce_capacity[q], mesh.s, mesh.lt_x, mesh.lt_y,
+                length, lce_hist[q], h, p_act * capacity[q], mesh.s, mesh.lt_x, mesh.lt_y,
                 mesh.vmax, mesh.hill_a, mesh.g_max, mesh.kappa, lce[q])[0]
 
 

@@ -21,7 +21,9 @@ class Integrator:
 
     def __init__(self, mesh: Mesh):
         _check_mesh(mesh)
-        self.mesh = mesh
+        self.mesh = mesh  # constant: what changes during a run is the integrator's own state
+        # fraction of P(t) each CE can still develop, 1 = intact (M-22), in CE order
+        self.capacity = np.ones(int((mesh.ce_row >= 0).sum()) * mesh.n_elem)
         self.n_steps = 0
         self.n_rejected = 0
         self.n_iterations = 0
@@ -55,7 +57,7 @@ class Integrator:
 
     def set_capacity(self, capacity: np.ndarray) -> None:
         """Set the fraction of P0 each CE can still develop (CE order; M-22)."""
-        self.mesh.ce_capacity[:] = capacity
+        self.capacity[:] = capacity
 
     def advance_to(self, t_end: float) -> None:
         """Integrate until exactly ``t_end`` (a phase end)."""

@@ -32,7 +32,7 @@ BAD_FORCE, BAD_STATE = 1, 2  # what stopped _steps
 
 
 @njit(cache=True, nogil=True)
-def _steps(x, lce, t, n, dt, chol, grips0, gv, t0, t_on, t_off, mesh, work, lce_old):
+def _steps(x, lce, t, n, dt, chol, grips0, gv, t0, t_on, t_off, capacity, mesh, work, lce_old):
     """Take ``n`` steps; returns (time, flat node index of a blow-up or -1, what failed).
 
     What failed: ``BAD_FORCE`` (a nodal force at time t is not finite; the solve would spread
@@ -50,7 +50,7 @@ def _steps(x, lce, t, n, dt, chol, grips0, gv, t0, t_on, t_off, mesh, work, lce_
         t += dt
         p_act = drive(t, t_on, t_off, mesh.p0, mesh.tau_act, mesh.tau_relax)
         copy_into(lce, lce_old)
-        update_contractile(x, lce_old, dt, p_act, mesh, lce)
+        update_contractile(x, lce_old, dt, p_act, capacity, mesh, lce)
         bad = first_bad_length(x, mesh, MIN_LENGTH_UM, MAX_LENGTH_UM)
         if bad < 0:
             # a NaN CE length would pass as a slack SE (max(0, NaN) = 0) in elastic_forces
@@ -100,7 +100,8 @@ class PaperIntegrator(Integrator):
         dt = span / n
         self._factor(dt)
         t, bad, what = _steps(self.x, self.lce, self.t, n, dt, self._chol, self.grips0,
-                              self.grip_velocity, self.t0, *self.stimulation(), self.mesh, self._work,
+                              self.grip_velocity, self.t0, *self.stimulation(), self.capacity,
+                              self.mesh, self._work,
                               np.empty_like(self.lce))
         self.velocity = self._work.copy()
         self.n_steps += n

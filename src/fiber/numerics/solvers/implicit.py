@@ -81,7 +81,7 @@ class Tolerances(NamedTuple):
     pop_factor: float     # multiplies atol_um and newton_tol_um while a sarcomere pops
     cg_rtol: float        # relative residual of a CG solve (sparse solvers only)
     cg_max_iter: int      # CG iterations per solve (sparse solvers only)
-    chunk_attempts: int   # step attempts per call of the step loop (the step watch)
+    chunk_attempts: int = CHUNK_ATTEMPTS  # step attempts per call of the step loop (the watch)
 
 
 class Drive(NamedTuple):
@@ -92,6 +92,7 @@ class Drive(NamedTuple):
     t0_s: float                         # start of the phase
     t_on_s: float                       # stimulation onset (NaN: none)
     t_off_s: float                      # stimulation end (NaN: still stimulated)
+    capacity: np.ndarray                # (CEs,) fraction of P(t) each CE develops (M-22)
 
 
 # The scalars the step loop carries from call to call, as a one-element record array: numba
@@ -168,7 +169,8 @@ def newton_system(mesh, linear_solver: str):
 
 
 @njit(cache=True, nogil=True)
-def _newton(trial, h, p_act, tol_um, mesh, system, preconditioner, tolerances, scalars, stats):
+def _newton(trial, h, p_act, capacity, tol_um, mesh, system, preconditioner, tolerances, scalars,
+            stats):
     """Solve one implicit step of effective size ``h`` in place in ``trial`` to ``tol_um``,
     with at most ``tolerances.max_newton`` iterations. Each iteration's linear solve is the
     banded Cholesky if ``preconditioner`` is None, else CG with that preconditioner
@@ -198,8 +200,8 @@ def _newton(trial, h, p_act, tol_um, mesh, system, preconditioner, tolerances, s
     worst = 0
     previous = 0.0
     for it in range(1, max_iter + 1):
-        assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, mesh, res, ab, lk,
-                          preconditioner is not None, dlce)
+        assemble_implicit(x, x_hist, grips, grips_hist, lce_hist, lce, h, p_act, capacity, mesh, res,
+                          ab, lk, preconditioner is not None, dlce)
         bad = first_non_finite(res)
         if bad >= 0:
             return -it, bad, BAD_FORCE
@@ -327,8 +329,8 @@ def _advance(state, stats, t_stop, exact, tolerances, drive, mesh, system, preco
     ``state`` (:class:`StepState`) holds the last accepted steps and is updated in place. With
     ``exact`` the steps end exactly at ``t_stop`` (a phase end), otherwise at the first step
     past it (a sample time, read by dense output). ``stats[0]`` (:data:`STATS`) counts what
-    the call did; ``drive`` (:class:`Drive`) gives the grips and the stimulation
-    (:func:`~fiber.numerics.kernels.drive`); ``system`` and ``preconditioner`` are the Newton
+    the call did; ``drive`` (:class:`Drive`) gives the grips, the stimulation
+    (:func:`~fiber.numerics.kernels.drive`) and each CE's capacity; ``system`` and ``preconditioner`` are the Newton
     solve's (:func:`_newton`). Returns ``DONE``, or ``UNDERFLOW`` / ``BAD_STATE`` with the
     ``fail_*`` fields of ``stats[0]`` set for the attempt that stops the run, or ``CHUNK``
     after ``tolerances.chunk_attempts`` attempts (call again to go on).
@@ -412,8 +414,8 @@ def _advance(state, stats, t_stop, exact, tolerances, drive, mesh, system, preco
         _combine(w, hl, nh, lce)
         p_act = drive_at(t_new, t_on, t_off, mesh.p0, mesh.tau_act, mesh.tau_relax)
         tight = pop_factor if carried.popping else 1.0
-        it, node, reason = _newton(trial, h_eff, p_act, newton_tol * tight, mesh, system,
-                                   preconditioner, tolerances, scalars, stats)
+        it, node, reason = _newton(trial, h_eff, p_act, drive.capacity, newton_tol * tight, mesh,
+                                   system, preconditioner, tolerances, scalars, stats)
         counts.newton_iterations += abs(it)
         accepted = it > 0
         factor = 0.25  # after a failed Newton or a non-finite trial state (N-4)
@@ -556,7 +558,8 @@ class ImplicitIntegrator(Integrator):
         carried["popping"] = False
         t_on, t_off = self.stimulation()
         self._drive = tuple(Drive(grips0_um=self.grips0, grip_velocity_um_per_s=self.grip_velocity,
-                                  t0_s=float(t0), t_on_s=t_on, t_off_s=t_off))  # see _advance
+                                  t0_s=float(t0), t_on_s=t_on, t_off_s=t_off,
+                                  capacity=self.capacity))  # see _advance
 
     def _restart(self, t, x, lce):
         """Start the step history afresh at one point."""

@@ -58,8 +58,7 @@ def submesh(mesh: Mesh, rows: np.ndarray) -> tuple[Mesh, np.ndarray, np.ndarray]
                       k=links.k[inside], rest=links.rest[inside], offset=links.offset[inside])
     per_row = {name: getattr(mesh, name)[rows] for name in
                ("p", "lam", "m", "c", "lin_k", "lin_rest", "t_k", "t_rest", "t_c")}
-    sub = mesh._replace(nrow=int(rows.size), ce_row=ce_row, links=sub_links,
-                        ce_capacity=mesh.ce_capacity[ces], **per_row)
+    sub = mesh._replace(nrow=int(rows.size), ce_row=ce_row, links=sub_links, **per_row)
     return sub, nodes, ces
 
 

@@ -37,6 +37,7 @@ from fiber.studies.base import (
     unique_list,
 )
 from fiber.studies.specs import RunSpec
+from fiber.studies.stats import condition_label
 
 KEY = "scale_study"
 GEOMETRIES = get_args(Params.model_fields["geometry"].annotation)  # planar, hexagonal
@@ -126,7 +127,8 @@ class ScaleStudy(Study):
         if large:
             return out
         out += [Condition("passive", c, f, "random") for c, f in (("wt", 1.0), ("null", 0.0))]
-        out += [Condition("fixed-end", f"{f:g}-{p}", f, p) for f in self.fractions for p in self.placements]
+        out += [Condition("fixed-end", condition_label(f, p), f, p) for f in self.fractions
+                for p in self.placements]
         if self.ecm_interfaces:
             out.append(Condition("fixed-end", ECM_LINKS, None, "nearest_ecm"))
         return out
