@@ -34,4 +34,5 @@ for source in sorted(SRC.glob("fiber/**/*.py")):
                 module = f"fiber.{fiber._EXPORTS[name]}"
                 shown = f"[`fiber.{name}`][{module}.{name}]" if not name.startswith("_") \
                     else f"`fiber.{name}`"
-                fd.write(f"| {shown} | [`{module}`][{module}] |\n")
+                where = f"`{module}`" if "._" in module else f"[`{module}`][{module}]"
+                fd.write(f"| {shown} | {where} |\n")

@@ -62,7 +62,8 @@ def test_every_module_has_an_api_page(site):
     for source in (REPO / "src").glob("fiber/**/*.py"):
         parts = source.relative_to(REPO / "src").with_suffix("").parts
         parts = parts[:-1] if parts[-1] == "__init__" else parts
-        modules.append(parts)
+        if not any(part.startswith("_") for part in parts):  # private modules have no page
+            modules.append(parts)
     assert len(modules) > 50
     for parts in modules:
         page = site.joinpath("reference", "api", *parts, "index.html")

@@ -27,6 +27,12 @@ SHORT = fiber.FixedEnd(activation_duration_s=0.02)
 FIBER = str(Path(sys.executable).parent / "fiber")  # the installed console script
 
 
+def _as_at_a_terminal():
+    """A job started in the background of a script inherits SIGINT ignored, and Python then
+    leaves it ignored; a user's shell gives the default, which Python turns into Ctrl-C."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.parametrize("desmin, links, fraction", [
     (0.0, 0, 0.0), (0, 0, 0.0), ("null", 0, 0.0), (1.0, 15, 1.0), ("wt", 15, 1.0),
     (None, 15, 1.0), (fiber.Desmin(fraction=0.0), 0, 0.0),
@@ -143,7 +149,7 @@ def test_ctrl_c_says_interrupted_exits_130_and_writes_nothing(tmp_path):
     # ten lengthening contractions of a 10 x 200 fiber: about a minute of work
     proc = subprocess.Popen([FIBER, "run", "eccentric", "--no-progress", "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            cwd=tmp_path)
+                            cwd=tmp_path, preexec_fn=_as_at_a_terminal)
     time.sleep(8.0)  # past the imports (~2 s), inside the run (~1 min)
     assert proc.poll() is None, proc.communicate()
     proc.send_signal(signal.SIGINT)
@@ -219,7 +225,8 @@ def test_cli_says_the_steps_collapsed_and_ctrl_c_stops_the_run(tmp_path):
     proc = subprocess.Popen([FIBER, "run", "fixed-end", "--no-progress", "--myofibrils", "2",
                              "--sarcomeres", "6", "--param", "desmin_filament_diameter_nm=1e6",
                              "--protocol-param", "activation_duration_s=0.5", "--out", str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_as_at_a_terminal)
     lines = []
     deadline = time.monotonic() + 240
     while time.monotonic() < deadline:
