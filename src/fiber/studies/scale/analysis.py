@@ -227,11 +227,13 @@ def verdict_c3(fibers: pd.DataFrame, atts: pd.DataFrame, reference: tuple[str, i
     if len(ref):
         lines.append(f"reference {reference[0]} {reference[1]}: "
                      + ", ".join(f"{100 * f:g} %: {_order(ref, f)}" for f in fractions))
-    if not direction or not same:  # all([]) is True: no fiber, or none to rank, judges nothing
-        return dict(claim="C3", verdict=NOT_JUDGED, evidence="; ".join(
-            lines or ["no fibers"]) + "; no fiber but the reference to compare the ranking with")
-    if not all(direction):
+    if not direction:  # all([]) is True: no fiber judges nothing
+        return dict(claim="C3", verdict=NOT_JUDGED, evidence="no fibers")
+    if not all(direction):  # the direction failing anywhere decides, whatever the ranking
         outcome = "not supported" if not any(direction) else "mixed"
+    elif not same:  # nothing to rank against the reference: the location part is not judged
+        return dict(claim="C3", verdict=NOT_JUDGED, evidence="; ".join(lines)
+                    + "; no fiber but the reference to compare the ranking with")
     else:
         outcome = "supported" if all(same) else "mixed"
     return dict(claim="C3", verdict=outcome, evidence="; ".join(lines))
