@@ -87,9 +87,13 @@ class Integrator:
             if bad >= 0:
                 self.fail("integration failed: non-finite CE length left of node", t, bad)
 
+    def row_column(self, node: int) -> tuple[int, int]:
+        """(row, column) of flat node index ``node``."""
+        return int(node) % self.mesh.nrow, int(node) // self.mesh.nrow
+
     def fail(self, message: str, t: float, node: int) -> None:
         """Raise :class:`SimulationError` at flat node index ``node``."""
-        raise SimulationError(message, t, int(node) % self.mesh.nrow, int(node) // self.mesh.nrow)
+        raise SimulationError(message, t, *self.row_column(node))
 
 
 def _check_mesh(mesh: Mesh) -> None:

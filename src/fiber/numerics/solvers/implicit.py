@@ -30,7 +30,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from fiber.errors import ParameterError, SimulationError, StepSizeWarning
+from fiber.errors import ParameterError, StepSizeWarning
 from fiber.numerics.kernels import (
     advance_contractile,
     assemble_implicit,
@@ -617,17 +617,16 @@ class ImplicitIntegrator(Integrator):
         attempts = self.n_steps + self.n_rejected
         mean_step = advanced_s / max(done["steps"] + done["rejected"], 1)
         node = done["limit_node"] if done["steps"] else done["fail_node"]
-        row, column = int(node) % self.mesh.nrow, int(node) // self.mesh.nrow
+        row, column = self.row_column(node)
         where = f"the error of the node at row {row}, column {column} sets the step"
         if self.max_steps is not None and attempts >= self.max_steps:
-            raise SimulationError(
-                f"step budget exhausted ({attempts:,} attempts >= max_steps {self.max_steps:,}): "
-                f"mean step {mean_step:.3g} s, {where}", self.t, row, column)
+            self.fail(f"step budget exhausted ({attempts:,} attempts >= max_steps "
+                      f"{self.max_steps:,}): mean step {mean_step:.3g} s, {where}", self.t, node)
         if mean_step < COLLAPSED_STEP_S and attempts >= 10 * self._warned_at:
             self._warned_at = attempts
             warnings.warn(StepSizeWarning(
                 f"the step size collapsed: {attempts:,} step attempts by t = {self.t:.4g} s, "
-                f"mean step {mean_step:.2g} s over the last {CHUNK_ATTEMPTS:,} (plausible runs "
+                f"mean step {mean_step:.2g} s over the last {self.tolerances.chunk_attempts:,} (plausible runs "
                 f"take 1e-5-1e-3 s), {where}; a parameter far outside its plausible range is the "
                 "usual cause. The run goes on; Ctrl-C stops it"), stacklevel=2)
 
