@@ -99,7 +99,7 @@ def simulate(protocol: PassiveStretch | FixedEnd | Eccentric, params: Params | N
     except ArithmeticError as exc:  # a division by zero or an overflow in a compiled kernel
         raise SimulationError(
             f"arithmetic fault in the model's equations ({type(exc).__name__}: {exc}); "
-            + _suspects(param_warnings), getattr(solver, "t", 0.0)) from None
+            + _suspects(param_warnings), solver.t) from None
     wall = time.perf_counter() - wall0
     if bar:
         bar(None)

@@ -24,6 +24,7 @@ class Integrator:
         self.mesh = mesh  # constant: what changes during a run is the integrator's own state
         # fraction of P(t) each CE can still develop, 1 = intact (M-22), in CE order
         self.capacity = np.ones(int((mesh.ce_row >= 0).sum()) * mesh.n_elem)
+        self.t = 0.0  # s, the time of the state (start_phase sets it)
         self.n_steps = 0
         self.n_rejected = 0
         self.n_iterations = 0
