@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import fiber
 from fiber import cli
@@ -243,9 +245,6 @@ def test_cli_says_the_steps_collapsed_and_ctrl_c_stops_the_run(tmp_path):
 
 
 # ---------------------------------------------------------------- every numeric field, tiny to huge
-
-from hypothesis import HealthCheck, given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
 
 FIXED_MESH = {"n_myofibrils", "n_sarcomeres"}  # the fiber stays tiny: the values are the test
 PROTOCOLS = {cls: cls(activation_duration_s=0.02) if cls is fiber.FixedEnd else
